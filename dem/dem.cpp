@@ -1,0 +1,1 @@
+// dem: see the headers in this folder.

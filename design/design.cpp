@@ -1,0 +1,1 @@
+// design: see the headers in this folder.

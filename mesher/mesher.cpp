@@ -1,0 +1,1 @@
+// mesher: see the headers in this folder.

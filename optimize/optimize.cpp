@@ -1,0 +1,1 @@
+// optimize: see the headers in this folder.

@@ -1,0 +1,1 @@
+// studies: study runners and reports.
