@@ -8,34 +8,34 @@
 
 namespace bionicwear::analytic::detail {
 
-inline void finite(double v, const std::string& key) {
+inline void check_finite(double v, const std::string& key) {
   require(std::isfinite(v), key, v, "must be a finite number");
 }
-inline void positive(double v, const std::string& key) {
+inline void check_positive(double v, const std::string& key) {
   require(v > 0.0 && !std::isnan(v), key, v, "must be > 0");
 }
-inline void positive_finite(double v, const std::string& key) {
+inline void check_positive_finite(double v, const std::string& key) {
   require(v > 0.0 && std::isfinite(v), key, v, "must be finite and > 0");
 }
-inline void non_negative(double v, const std::string& key) {
+inline void check_non_negative(double v, const std::string& key) {
   require(v >= 0.0 && std::isfinite(v), key, v, "must be finite and >= 0");
 }
 /// lo < v < hi
-inline void open_range(double v, double lo, double hi, const std::string& key) {
+inline void check_open_range(double v, double lo, double hi, const std::string& key) {
   require(v > lo && v < hi, key, v, fmt::format("must lie in ({}, {})", lo, hi));
 }
 /// lo <= v <= hi
-inline void closed_range(double v, double lo, double hi, const std::string& key) {
+inline void check_closed_range(double v, double lo, double hi, const std::string& key) {
   require(v >= lo && v <= hi, key, v, fmt::format("must lie in [{}, {}]", lo, hi));
 }
 /// lo < v <= hi
-inline void half_open_range(double v, double lo, double hi, const std::string& key) {
+inline void check_half_open_range(double v, double lo, double hi, const std::string& key) {
   require(v > lo && v <= hi, key, v, fmt::format("must lie in ({}, {}]", lo, hi));
 }
-inline void poisson(double v, const std::string& key) {
+inline void check_poisson(double v, const std::string& key) {
   require(v > -1.0 && v < 0.5, key, v, "Poisson ratio must lie in (-1, 0.5)");
 }
-inline void restitution(double v, const std::string& key) {
+inline void check_restitution(double v, const std::string& key) {
   require(v > 0.0 && v <= 1.0, key, v, "coefficient of restitution must lie in (0, 1]");
 }
 
