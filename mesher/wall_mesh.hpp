@@ -20,6 +20,10 @@ struct WallMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;  ///< #F x 3, CCW seen from particle side
   std::vector<ZoneId> zone;                         ///< #F, empty = all zone 0
   std::vector<std::string> zone_names;              ///< names of zone ids, empty = {"wall"}
+  /// Optional, #V or empty: surface coordinates (s, w, h) of each vertex in
+  /// the design's frame (metres; h = texture height along the bottom normal,
+  /// -thickness on the back of a solid).  Filled by mesher::build_wall_mesh.
+  std::vector<std::array<double, 3>> surface_coords;
 
   std::size_t num_triangles() const { return triangles.size(); }
   std::size_t num_vertices() const { return vertices.size(); }

@@ -1,1 +1,0 @@
-// mesher: see the headers in this folder.
