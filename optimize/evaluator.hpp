@@ -1,0 +1,131 @@
+#pragma once
+// The optimiser's only view of a physical model: an Evaluator maps a design
+// point (Candidate) plus a random seed to a noisy objective value and a
+// throughput, and evaluates the smooth reference once (the baseline).
+//
+// Plugging in a new objective (e.g. the chute DEM) is one registry row:
+//
+//   std::unique_ptr<Evaluator> make_chute_abrasive(const ObjectiveConfig& cfg);
+//   // in builtin_objectives() (optimize/objectives.cpp):
+//   {"chute:abrasive", "DEM wear of the loading chute (a0-d0)", &make_chute_abrasive},
+//
+// The factory reads its own options from cfg.table (the study's
+// [objective] table) through cfg.keys, so unknown keys are errors naming
+// the key.  It runs once on every MPI rank, so it must be deterministic and
+// must not write files.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+namespace bionicwear::opt {
+
+/// A design point: variable name -> value in the study's units (mm for
+/// a0-j0, free units for the analytic x1..xn).  Values are already
+/// snapped to the manufacturing grid when an Evaluator sees them.
+struct Candidate {
+  std::map<std::string, double> x;
+};
+
+/// Result of one evaluation (one candidate, one seed/replicate).
+struct Evaluation {
+  double objective = std::numeric_limits<double>::quiet_NaN();  ///< wear (volume or rate), minimised
+  double objective_std = 0.0;   ///< noise estimate the model itself reports (0 if none)
+  double throughput = std::numeric_limits<double>::quiet_NaN();  ///< steady outlet mass flow, same units as baseline
+  double throughput_std = 0.0;
+  bool ok = false;              ///< false: evaluation failed, `error` says why
+  std::string error;
+  nlohmann::json extra = nlohmann::json::object();  ///< model-specific numbers (per-zone wear, ...)
+  double wall_s = 0.0;          ///< filled in by the farm
+};
+
+nlohmann::json to_json(const Evaluation& e);
+Evaluation evaluation_from_json(const nlohmann::json& j);
+
+/// Optional hook: writes the design of a candidate as STL to `stl_path`
+/// (only objectives that own a geometry provide one; analytic ones don't).
+using DesignExport = std::function<void(const Candidate&, const std::filesystem::path& stl_path)>;
+
+class Evaluator {
+ public:
+  virtual ~Evaluator() = default;
+  /// Evaluates `c` with random stream `seed` (common random numbers: the
+  /// farm passes the same seed to every candidate for a given replicate).
+  /// May throw; the farm turns an exception into ok = false.
+  virtual Evaluation evaluate(const Candidate& c, std::uint64_t seed, int replicate) = 0;
+  /// The smooth reference (chute without texture) under the same seed.
+  /// Its throughput is the constraint's reference, its objective the
+  /// baseline of the reduction %.
+  virtual Evaluation evaluate_baseline(std::uint64_t seed, int replicate) = 0;
+  /// Identity for the evaluation cache: objective + fidelity + options +
+  /// model version.  Two evaluators with equal keys must give equal
+  /// results for equal (candidate, seed).
+  virtual std::string key() const = 0;
+  /// True when the model reports a throughput (the constraint applies).
+  virtual bool has_throughput() const { return true; }
+  /// True when points violating the study's design rules must never be
+  /// evaluated (e.g. a0 < b0 has no valid geometry).  The optimiser then
+  /// returns a penalty value for them without calling evaluate().
+  virtual bool needs_feasible_design() const { return false; }
+  /// Allowed variable names (empty: any name).
+  virtual std::vector<std::string> allowed_variables() const { return {}; }
+  /// STL export of a design, or an empty function.
+  virtual DesignExport design_export() const { return {}; }
+};
+
+/// A TOML node as text (for error messages).
+std::string toml_text(const toml::node* n);
+
+/// Tracks which keys of a TOML table were read, so leftovers become
+/// InputError "PREFIX.KEY = VALUE: unknown key".
+class KeyChecker {
+ public:
+  KeyChecker(const toml::table* table, std::string prefix);
+  const toml::node* get(const std::string& key);
+  double number(const std::string& key, double fallback);
+  std::optional<double> number(const std::string& key);
+  std::string string(const std::string& key, const std::string& fallback);
+  bool boolean(const std::string& key, bool fallback);
+  std::int64_t integer(const std::string& key, std::int64_t fallback);
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback);
+  std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  void finish() const;  ///< throws on the first key never read
+
+ private:
+  const toml::table* table_;
+  std::string prefix_;
+  std::vector<std::string> seen_;
+};
+
+struct ObjectiveConfig {
+  std::string name;                       ///< e.g. "analytic:sphere"
+  const toml::table* table = nullptr;     ///< the study's [objective] table (may be null)
+  KeyChecker* keys = nullptr;             ///< reads cfg.table with strict key checking
+  std::vector<std::string> variables;     ///< variable names the study declares
+  std::filesystem::path study_dir;        ///< for relative paths in the table
+};
+
+using EvaluatorFactory = std::function<std::unique_ptr<Evaluator>(const ObjectiveConfig&)>;
+
+struct ObjectiveEntry {
+  std::string name;
+  std::string description;
+  EvaluatorFactory factory;
+};
+
+/// All objectives known by name (analytic ones, later the chute).
+const std::vector<ObjectiveEntry>& builtin_objectives();
+/// Adds an entry at run time (tests, plug-ins).  Replaces an equal name.
+void register_objective(ObjectiveEntry entry);
+/// Builds the named evaluator; InputError "study.objective = NAME: unknown
+/// objective (known: ...)" for an unknown name.  Calls cfg.keys->finish().
+std::unique_ptr<Evaluator> make_evaluator(ObjectiveConfig cfg);
+
+}  // namespace bionicwear::opt

@@ -1,0 +1,68 @@
+#pragma once
+// Evaluation cache and append-only history (DIR/history.jsonl).
+//
+// One JSON line per finished evaluation, appended with fsync
+// (append_line_durable), so a killed run started again with the same DIR
+// reads every finished evaluation back and repeats none of them.  The
+// cache key is (evaluator key = objective + fidelity + options + version,
+// snapped design point, seed, replicate); the baseline has its own keys.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "optimize/evaluator.hpp"
+
+namespace bionicwear::opt {
+
+/// One unit of work for the farm: a candidate (or the baseline) under one
+/// seed/replicate.
+struct Task {
+  Candidate c;
+  std::uint64_t seed = 0;
+  int replicate = 0;
+  bool baseline = false;
+  std::string key;  ///< cache_key(); filled in by make_task()
+};
+
+/// "HASH|a0=3|b0=2|s=SEED|r=REP" (HASH: 64-bit FNV-1a of the evaluator key,
+/// hex); values printed with 12 significant digits.
+std::string cache_key(const std::string& evaluator_key, const Task& t);
+Task make_task(const std::string& evaluator_key, Candidate c, std::uint64_t seed, int replicate, bool baseline = false);
+
+struct Record {
+  Task task;
+  Evaluation eval;
+  int rank = 0;             ///< MPI rank that evaluated it
+  std::int64_t index = 0;   ///< order of completion in this history
+  int attempts = 1;         ///< > 1 when a failure was re-queued
+};
+
+nlohmann::json to_json(const Record& r);
+Record record_from_json(const nlohmann::json& j);
+
+class History {
+ public:
+  /// Loads `file` if it exists (empty path: memory only).  A torn last
+  /// line (run killed mid-write) is cut off the file and counted in
+  /// repaired_lines(); a corrupt line elsewhere is an error.
+  explicit History(std::filesystem::path file = {});
+  /// Finished evaluation for `key`, or nullptr.
+  const Record* find(const std::string& key) const;
+  /// Appends (durably when backed by a file) and caches.
+  void append(Record r);
+  const std::vector<Record>& records() const { return records_; }
+  int repaired_lines() const { return repaired_; }
+  std::size_t loaded() const { return loaded_; }
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+  std::vector<Record> records_;
+  std::unordered_map<std::string, std::size_t> by_key_;
+  int repaired_ = 0;
+  std::size_t loaded_ = 0;
+};
+
+}  // namespace bionicwear::opt

@@ -1,1 +1,0 @@
-// optimize: see the headers in this folder.

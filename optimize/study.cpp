@@ -1,0 +1,562 @@
+#include "optimize/study.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "design/util/error.hpp"
+
+namespace bionicwear::opt {
+
+// --------------------------------------------------------- linear rules ----
+double LinearRule::value(const std::map<std::string, double>& x) const {
+  double v = constant;
+  for (const auto& [n, c] : coef) v += c * x.at(n);
+  return v;
+}
+
+namespace {
+
+struct Lin {
+  std::map<std::string, double> coef;
+  double constant = 0;
+};
+
+class RuleParser {
+ public:
+  RuleParser(const std::string& s, const std::vector<std::string>& names, const std::string& key)
+      : s_(s), names_(names), key_(key) {}
+
+  LinearRule parse() {
+    Lin lhs = expr();
+    skip();
+    std::string op;
+    if (s_.compare(p_, 2, ">=") == 0 || s_.compare(p_, 2, "<=") == 0) {
+      op = s_.substr(p_, 2);
+      p_ += 2;
+    } else if (p_ < s_.size() && (s_[p_] == '>' || s_[p_] == '<')) {
+      op = s_.substr(p_, 1);
+      p_ += 1;
+    } else {
+      fail("expected one of >=, <=, >, < between two linear expressions");
+    }
+    Lin rhs = expr();
+    skip();
+    if (p_ != s_.size()) fail("unexpected text after the right-hand side");
+    // lhs <= rhs  ->  lhs - rhs <= 0 ; lhs >= rhs -> rhs - lhs <= 0
+    const double sign = (op[0] == '<') ? 1.0 : -1.0;
+    LinearRule r;
+    r.text = s_;
+    for (auto& [n, c] : lhs.coef) r.coef[n] += sign * c;
+    for (auto& [n, c] : rhs.coef) r.coef[n] -= sign * c;
+    r.constant = sign * (lhs.constant - rhs.constant);
+    for (auto it = r.coef.begin(); it != r.coef.end();) it = (it->second == 0.0) ? r.coef.erase(it) : std::next(it);
+    if (r.coef.empty()) fail("names no variable");
+    return r;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& why) { throw bad_value(key_, "\"" + s_ + "\"", "design rule " + why); }
+  void skip() {
+    while (p_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[p_]))) ++p_;
+  }
+  // factor: number or identifier; returns true when identifier (name set)
+  bool factor(double& num, std::string& name) {
+    skip();
+    if (p_ >= s_.size()) fail("ends early");
+    const char c = s_[p_];
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      size_t q = p_;
+      while (q < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[q])) || s_[q] == '_')) ++q;
+      name = s_.substr(p_, q - p_);
+      p_ = q;
+      if (std::find(names_.begin(), names_.end(), name) == names_.end())
+        fail(fmt::format("uses {}, which is not a study variable (variables: {})", name, fmt::join(names_, ", ")));
+      return true;
+    }
+    size_t used = 0;
+    try {
+      num = std::stod(s_.substr(p_), &used);
+    } catch (...) {
+      fail(fmt::format("cannot read a number or variable at position {}", p_ + 1));
+    }
+    p_ += used;
+    return false;
+  }
+  void term(Lin& out, double sign) {
+    double coef = sign;
+    std::string var;
+    for (;;) {
+      double num = 1;
+      std::string name;
+      if (factor(num, name)) {
+        if (!var.empty()) fail("is not linear (product of two variables)");
+        var = name;
+      } else {
+        coef *= num;
+      }
+      skip();
+      if (p_ < s_.size() && s_[p_] == '*') {
+        ++p_;
+        continue;
+      }
+      // implicit product "1.5 a0"
+      if (var.empty() && p_ < s_.size() && (std::isalpha(static_cast<unsigned char>(s_[p_])) || s_[p_] == '_')) continue;
+      break;
+    }
+    if (var.empty())
+      out.constant += coef;
+    else
+      out.coef[var] += coef;
+  }
+  Lin expr() {
+    Lin out;
+    skip();
+    double sign = 1;
+    if (p_ < s_.size() && (s_[p_] == '-' || s_[p_] == '+')) {
+      sign = s_[p_] == '-' ? -1 : 1;
+      ++p_;
+    }
+    term(out, sign);
+    for (;;) {
+      skip();
+      if (p_ < s_.size() && (s_[p_] == '+' || s_[p_] == '-')) {
+        sign = s_[p_] == '-' ? -1 : 1;
+        ++p_;
+        term(out, sign);
+      } else {
+        break;
+      }
+    }
+    return out;
+  }
+
+  const std::string& s_;
+  const std::vector<std::string>& names_;
+  const std::string& key_;
+  size_t p_ = 0;
+};
+
+void check_sections(const toml::table& t, const std::vector<std::string>& allowed) {
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      throw bad_value(key, toml_text(&v),
+                      fmt::format("unknown section (known: {})", fmt::join(allowed, ", ")));
+  }
+}
+
+const toml::table* sub_table(const toml::table& t, const std::string& key) {
+  const toml::node* n = t.get(key);
+  if (!n) return nullptr;
+  if (!n->is_table()) throw bad_value(key, toml_text(n), "must be a table");
+  return n->as_table();
+}
+
+}  // namespace
+
+LinearRule parse_linear_rule(const std::string& text, const std::vector<std::string>& names, const std::string& key) {
+  return RuleParser(text, names, key).parse();
+}
+
+// --------------------------------------------------------------- study ----
+std::vector<std::string> Study::variable_names() const {
+  std::vector<std::string> v;
+  for (const auto& x : variables) v.push_back(x.name);
+  return v;
+}
+
+const Variable* Study::variable(const std::string& n) const {
+  for (const auto& v : variables)
+    if (v.name == n) return &v;
+  return nullptr;
+}
+
+const std::vector<std::string>& known_algorithms() {
+  static const std::vector<std::string> a{"LN_COBYLA",   "LN_BOBYQA",  "LN_SBPLX", "LN_NELDERMEAD",
+                                          "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS"};
+  return a;
+}
+
+Study load_study(const std::filesystem::path& file, const std::string& command) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: {} (line {}, column {})", file.string(), e.description(),
+                                 e.source().begin.line, e.source().begin.column));
+  }
+  return parse_study(t, file, command);
+}
+
+Study parse_study(const toml::table& t, const std::filesystem::path& file, const std::string& command) {
+  Study s;
+  s.file = file;
+  s.command = command;
+  check_sections(t, {"study", "objective", "variables", "constraints", "noise", "optimizer", "sweep"});
+
+  KeyChecker st(sub_table(t, "study"), "study");
+  s.name = st.string("name", file.stem().string());
+  s.objective = st.string("objective", "");
+  require(!s.objective.empty(), "study.objective", "(missing)", "every study names its objective");
+  const std::int64_t seed = st.integer("seed", 1);
+  require(seed >= 0, "study.seed", seed, "must be >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+  st.string("description", "");
+  st.finish();
+
+  if (const toml::table* o = sub_table(t, "objective")) s.objective_table = *o;
+
+  // -- variables
+  if (command == "optimize") {
+    const toml::table* vars = sub_table(t, "variables");
+    require(vars && !vars->empty(), "variables", "(none)", "an optimisation study declares at least one [variables.NAME]");
+    for (auto&& [k, v] : *vars) {
+      Variable var;
+      var.name = std::string(k.str());
+      const std::string p = "variables." + var.name;
+      if (!v.is_table()) throw bad_value(p, toml_text(&v), "must be a table {lower, upper, ...}");
+      KeyChecker kc(v.as_table(), p);
+      auto lo = kc.number("lower"), hi = kc.number("upper");
+      require(lo.has_value(), p + ".lower", "(missing)", "every variable needs bounds");
+      require(hi.has_value(), p + ".upper", "(missing)", "every variable needs bounds");
+      var.lower = *lo;
+      var.upper = *hi;
+      require(var.lower <= var.upper, p + ".lower", var.lower, fmt::format("rule lower <= upper (upper = {})", var.upper));
+      var.start = kc.number("start");
+      var.step = kc.number("step", 0.0);
+      require(var.step >= 0, p + ".step", var.step, "must be >= 0 (0 = continuous)");
+      var.integer = kc.boolean("integer", false);
+      kc.finish();
+      const double g = var.grid();
+      if (g > 0) {
+        const double first = std::ceil(var.lower / g - 1e-9) * g;
+        require(first <= var.upper + 1e-9 * std::max(1.0, std::abs(var.upper)), p + ".step", g,
+                fmt::format("no grid point in [{}, {}]", var.lower, var.upper));
+      }
+      if (var.start)
+        require(*var.start >= var.lower && *var.start <= var.upper, p + ".start", *var.start,
+                fmt::format("infeasible start: outside [{}, {}]", var.lower, var.upper));
+      s.variables.push_back(var);
+    }
+  }
+  // A sweep ignores [variables] (a file may serve both commands); its
+  // points are the levels as written.
+
+  // -- sweep
+  if (const toml::table* sw = sub_table(t, "sweep")) {
+    KeyChecker kc(sw, "sweep");
+    s.sweep.mode = kc.string("mode", "oat");
+    require(s.sweep.mode == "oat" || s.sweep.mode == "factorial", "sweep.mode", s.sweep.mode, "must be \"oat\" or \"factorial\"");
+    if (const toml::node* b = kc.get("base")) {
+      if (!b->is_table()) throw bad_value("sweep.base", "?", "must be a table {NAME = value}");
+      KeyChecker bk(b->as_table(), "sweep.base");
+      for (auto&& [k, v] : *b->as_table()) s.sweep.base[std::string(k.str())] = *bk.number(std::string(k.str()));
+    }
+    if (const toml::node* l = kc.get("levels")) {
+      if (!l->is_table()) throw bad_value("sweep.levels", "?", "must be a table {NAME = [values]}");
+      KeyChecker lk(l->as_table(), "sweep.levels");
+      for (auto&& [k, v] : *l->as_table()) {
+        const std::string n(k.str());
+        auto vals = lk.numbers(n, {});
+        require(!vals.empty(), "sweep.levels." + n, "[]", "needs at least one level");
+        s.sweep.levels.emplace_back(n, vals);
+      }
+    }
+    kc.finish();
+  }
+  if (command == "sweep") {
+    require(!s.sweep.levels.empty(), "sweep.levels", "(none)", "a sweep study declares [sweep.levels]");
+    if (s.sweep.mode == "oat")
+      for (const auto& [n, vals] : s.sweep.levels)
+        require(s.sweep.base.count(n) == 1, "sweep.base." + n, "(missing)", "one-factor-at-a-time needs a base value for every factor");
+    for (const auto& [n, v] : s.sweep.base) {
+      bool found = false;
+      for (const auto& [m, vals] : s.sweep.levels) found |= (m == n);
+      if (!found) {
+        // A base value for a variable held constant: a variable with one level.
+        s.sweep.levels.emplace_back(n, std::vector<double>{v});
+      }
+    }
+    for (const auto& [n, vals] : s.sweep.levels) {
+      Variable var;
+      var.name = n;
+      var.lower = *std::min_element(vals.begin(), vals.end());
+      var.upper = *std::max_element(vals.begin(), vals.end());
+      if (s.sweep.base.count(n)) {
+        var.lower = std::min(var.lower, s.sweep.base[n]);
+        var.upper = std::max(var.upper, s.sweep.base[n]);
+      }
+      s.variables.push_back(var);
+    }
+  }
+
+  // -- constraints
+  KeyChecker ck(sub_table(t, "constraints"), "constraints");
+  if (const toml::node* dr = ck.get("design_rules")) {
+    const toml::array* a = dr->as_array();
+    if (!a) throw bad_value("constraints.design_rules", "?", "must be an array of strings like \"a0 >= b0\"");
+    int i = 0;
+    for (const auto& e : *a) {
+      const std::string key = fmt::format("constraints.design_rules[{}]", i++);
+      auto str = e.value<std::string>();
+      if (!str || !e.is_string()) throw bad_value(key, "?", "must be a string like \"a0 >= b0\"");
+      s.rules.push_back(parse_linear_rule(*str, s.variable_names(), key));
+    }
+  }
+  s.throughput_constraint = ck.boolean("throughput", true);
+  s.throughput_tol = ck.number("throughput_tol", 0.02);
+  require(s.throughput_tol >= 0 && s.throughput_tol < 1, "constraints.throughput_tol", s.throughput_tol, "must be in [0, 1)");
+  ck.finish();
+
+  // -- noise
+  KeyChecker nk(sub_table(t, "noise"), "noise");
+  s.noise.replicates = static_cast<int>(nk.integer("replicates", 1));
+  require(s.noise.replicates >= 1 && s.noise.replicates <= 1000, "noise.replicates", s.noise.replicates, "must be in [1, 1000]");
+  s.noise.sigma = nk.number("sigma");
+  if (s.noise.sigma) require(*s.noise.sigma >= 0, "noise.sigma", *s.noise.sigma, "must be >= 0");
+  s.noise.k_sigma = nk.number("k_sigma", 2.0);
+  require(s.noise.k_sigma >= 0, "noise.k_sigma", s.noise.k_sigma, "must be >= 0");
+  s.noise.ftol_sigma = nk.number("ftol_sigma", 1.0);
+  require(s.noise.ftol_sigma >= 0, "noise.ftol_sigma", s.noise.ftol_sigma, "must be >= 0");
+  s.noise.reevaluate_top = static_cast<int>(nk.integer("reevaluate_top", 3));
+  require(s.noise.reevaluate_top >= 0, "noise.reevaluate_top", s.noise.reevaluate_top, "must be >= 0");
+  s.noise.reevaluate_replicates = static_cast<int>(nk.integer("reevaluate_replicates", 0));
+  require(s.noise.reevaluate_replicates >= 0, "noise.reevaluate_replicates", s.noise.reevaluate_replicates, "must be >= 0");
+  nk.finish();
+
+  // -- optimizer
+  KeyChecker ok(sub_table(t, "optimizer"), "optimizer");
+  auto& o = s.optimizer;
+  const auto& algs = known_algorithms();
+  o.algorithm = ok.string("algorithm", o.algorithm);
+  require(std::find(algs.begin(), algs.end(), o.algorithm) != algs.end(), "optimizer.algorithm", o.algorithm,
+          fmt::format("unknown algorithm (known: {})", fmt::join(algs, ", ")));
+  o.local_algorithm = ok.string("local_algorithm", o.local_algorithm);
+  require(o.local_algorithm.rfind("LN_", 0) == 0 && std::find(algs.begin(), algs.end(), o.local_algorithm) != algs.end(),
+          "optimizer.local_algorithm", o.local_algorithm, "must be a local derivative-free algorithm (LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD)");
+  o.polish = ok.boolean("polish", o.polish);
+  o.polish_fraction = ok.number("polish_fraction", o.polish_fraction);
+  require(o.polish_fraction > 0 && o.polish_fraction < 1, "optimizer.polish_fraction", o.polish_fraction, "must be in (0, 1)");
+  o.constraint_handling = ok.string("constraint_handling", o.constraint_handling);
+  require(o.constraint_handling == "auto" || o.constraint_handling == "auglag" || o.constraint_handling == "penalty",
+          "optimizer.constraint_handling", o.constraint_handling, "must be \"auto\", \"auglag\" or \"penalty\"");
+  o.penalty_weight = ok.number("penalty_weight", o.penalty_weight);
+  require(o.penalty_weight > 0, "optimizer.penalty_weight", o.penalty_weight, "must be > 0");
+  o.max_evals = static_cast<int>(ok.integer("max_evals", o.max_evals));
+  require(o.max_evals >= 1, "optimizer.max_evals", o.max_evals, "must be >= 1");
+  o.max_time_s = ok.number("max_time_s", o.max_time_s);
+  require(o.max_time_s >= 0, "optimizer.max_time_s", o.max_time_s, "must be >= 0 (0 = no limit)");
+  o.xtol_rel = ok.number("xtol_rel", o.xtol_rel);
+  o.ftol_rel = ok.number("ftol_rel", o.ftol_rel);
+  o.ftol_abs = ok.number("ftol_abs", o.ftol_abs);
+  require(o.xtol_rel >= 0 && o.ftol_rel >= 0 && o.ftol_abs >= 0, "optimizer.xtol_rel/ftol_rel/ftol_abs",
+          fmt::format("{}/{}/{}", o.xtol_rel, o.ftol_rel, o.ftol_abs), "must be >= 0");
+  o.initial_step = ok.number("initial_step", o.initial_step);
+  require(o.initial_step > 0 && o.initial_step <= 1, "optimizer.initial_step", o.initial_step, "fraction of the range, in (0, 1]");
+  o.population = static_cast<int>(ok.integer("population", 0));
+  require(o.population >= 0, "optimizer.population", o.population, "must be >= 0");
+  ok.finish();
+
+  // The study's own sanity: the objective and its keys, allowed variables.
+  (void)make_study_evaluator(s);
+  if (command == "optimize") (void)start_point(s);
+  return s;
+}
+
+std::unique_ptr<Evaluator> make_study_evaluator(const Study& s) {
+  KeyChecker kc(&s.objective_table, "objective");
+  ObjectiveConfig cfg;
+  cfg.name = s.objective;
+  cfg.table = &s.objective_table;
+  cfg.keys = &kc;
+  cfg.variables = s.variable_names();
+  cfg.study_dir = s.file.has_parent_path() ? s.file.parent_path() : std::filesystem::path(".");
+  return make_evaluator(cfg);
+}
+
+// ------------------------------------------------------------ geometry ----
+std::map<std::string, double> snap_point(const Study& s, const std::map<std::string, double>& x) {
+  std::map<std::string, double> out;
+  for (const auto& v : s.variables) {
+    double val = x.at(v.name);
+    const double g = v.grid();
+    if (g > 0) {
+      double k = std::round(val / g);
+      const double eps = 1e-9 * std::max(1.0, std::abs(v.upper));
+      if (k * g > v.upper + eps) k -= 1;
+      if (k * g < v.lower - eps) k += 1;
+      val = k * g;
+      if (std::abs(val) < 1e-12) val = 0;  // no "-0"
+    }
+    // Sweeps take levels as given; the optimiser's box is enforced.
+    if (s.command == "optimize") val = std::clamp(val, v.lower, v.upper);
+    out[v.name] = val;
+  }
+  return out;
+}
+
+double rule_violation(const Study& s, const std::map<std::string, double>& x) {
+  double worst = 0;
+  for (const auto& r : s.rules) worst = std::max(worst, r.value(x));
+  return worst;
+}
+
+double bound_violation(const Study& s, const std::map<std::string, double>& x) {
+  double worst = 0;
+  for (const auto& v : s.variables) {
+    const double xv = x.at(v.name);
+    worst = std::max({worst, v.lower - xv, xv - v.upper});
+  }
+  return worst;
+}
+
+namespace {
+constexpr double kFeasTol = 1e-9;
+
+std::map<std::string, double> to_map(const Study& s, const double* x) {
+  std::map<std::string, double> m;
+  for (size_t i = 0; i < s.variables.size(); ++i) m[s.variables[i].name] = x[i];
+  return m;
+}
+
+double sq_violation(unsigned n, const double* x, double*, void* data) {
+  const Study& s = *static_cast<const Study*>(data);
+  (void)n;
+  auto m = to_map(s, x);
+  double v = 0;
+  for (const auto& r : s.rules) v += std::pow(std::max(0.0, r.value(m)), 2);
+  return v;
+}
+}  // namespace
+
+std::map<std::string, double> find_feasible_point(const Study& s) {
+  const size_t n = s.variables.size();
+  auto ok = [&](const std::map<std::string, double>& m) { return rule_violation(s, m) <= kFeasTol; };
+  std::vector<double> x(n);
+  // centre
+  for (size_t i = 0; i < n; ++i) x[i] = 0.5 * (s.variables[i].lower + s.variables[i].upper);
+  if (auto m = snap_point(s, to_map(s, x.data())); ok(m)) return m;
+  // corners (up to 2^12)
+  if (n <= 12) {
+    for (unsigned mask = 0; mask < (1u << n); ++mask) {
+      for (size_t i = 0; i < n; ++i) x[i] = (mask >> i & 1u) ? s.variables[i].upper : s.variables[i].lower;
+      if (auto m = snap_point(s, to_map(s, x.data())); ok(m)) return m;
+    }
+  }
+  // random samples
+  std::mt19937_64 rng(12345);
+  for (int k = 0; k < 2000; ++k) {
+    for (size_t i = 0; i < n; ++i)
+      x[i] = std::uniform_real_distribution<double>(s.variables[i].lower, s.variables[i].upper)(rng);
+    if (auto m = snap_point(s, to_map(s, x.data())); ok(m)) return m;
+  }
+  // a small NLopt solve: minimise the squared violation over the box
+  nlopt_opt o = nlopt_create(NLOPT_LN_SBPLX, static_cast<unsigned>(n));
+  std::vector<double> lb(n), ub(n);
+  for (size_t i = 0; i < n; ++i) {
+    lb[i] = s.variables[i].lower;
+    ub[i] = s.variables[i].upper;
+    x[i] = 0.5 * (lb[i] + ub[i]);
+  }
+  nlopt_set_lower_bounds(o, lb.data());
+  nlopt_set_upper_bounds(o, ub.data());
+  nlopt_set_min_objective(o, sq_violation, const_cast<Study*>(&s));
+  nlopt_set_maxeval(o, 20000);
+  nlopt_set_stopval(o, 0.0);
+  double f = 0;
+  nlopt_optimize(o, x.data(), &f);
+  nlopt_destroy(o);
+  auto m = snap_point(s, to_map(s, x.data()));
+  if (ok(m)) return m;
+  std::vector<std::string> rules;
+  for (const auto& r : s.rules) rules.push_back("\"" + r.text + "\"");
+  std::vector<std::string> box;
+  for (const auto& v : s.variables) box.push_back(fmt::format("{} in [{}, {}]", v.name, v.lower, v.upper));
+  throw bad_value("constraints.design_rules", fmt::format("[{}]", fmt::join(rules, ", ")),
+                  fmt::format("no design within the bounds ({}) satisfies every rule (smallest violation {:.3g})",
+                              fmt::join(box, ", "), rule_violation(s, m)));
+}
+
+std::map<std::string, double> start_point(const Study& s) {
+  bool all = true;
+  for (const auto& v : s.variables) all &= v.start.has_value();
+  const auto feasible = find_feasible_point(s);  // also: the box admits a design at all
+  if (all) {
+    std::map<std::string, double> m;
+    for (const auto& v : s.variables) m[v.name] = *v.start;
+    m = snap_point(s, m);
+    for (const auto& r : s.rules) {
+      const double viol = r.value(m);
+      if (viol > kFeasTol) {
+        std::vector<std::string> parts;
+        for (const auto& [k, val] : m) parts.push_back(fmt::format("{} = {}", k, val));
+        throw bad_value("variables.*.start", fmt::format("{{{}}}", fmt::join(parts, ", ")),
+                        fmt::format("infeasible start: violates design rule \"{}\" by {:.3g}", r.text, viol));
+      }
+    }
+    return m;
+  }
+  for (const auto& v : s.variables)
+    if (v.start) {
+      // Partial starts: fill the rest with the box centre, then check.
+      std::map<std::string, double> m;
+      for (const auto& w : s.variables) m[w.name] = w.start.value_or(0.5 * (w.lower + w.upper));
+      m = snap_point(s, m);
+      if (rule_violation(s, m) <= kFeasTol) return m;
+      throw bad_value("variables." + v.name + ".start", *v.start,
+                      "infeasible start: with the other variables at the box centre a design rule is violated");
+    }
+  return feasible;
+}
+
+// ------------------------------------------------------------- resolved ----
+toml::table resolved_toml(const Study& s) {
+  toml::table t;
+  t.insert("study", toml::table{{"name", s.name}, {"objective", s.objective}, {"seed", static_cast<std::int64_t>(s.seed)},
+                                {"file", s.file.string()}});
+  t.insert("objective", s.objective_table);
+  toml::table vars;
+  for (const auto& v : s.variables) {
+    toml::table vt{{"lower", v.lower}, {"upper", v.upper}, {"step", v.step}, {"integer", v.integer}};
+    if (v.start) vt.insert("start", *v.start);
+    vars.insert(v.name, vt);
+  }
+  t.insert("variables", vars);
+  toml::array rules;
+  for (const auto& r : s.rules) rules.push_back(r.text);
+  t.insert("constraints", toml::table{{"design_rules", rules}, {"throughput", s.throughput_constraint},
+                                      {"throughput_tol", s.throughput_tol}});
+  toml::table nt{{"replicates", s.noise.replicates}, {"k_sigma", s.noise.k_sigma}, {"ftol_sigma", s.noise.ftol_sigma},
+                 {"reevaluate_top", s.noise.reevaluate_top}, {"reevaluate_replicates", s.noise.reevaluate_replicates}};
+  if (s.noise.sigma) nt.insert("sigma", *s.noise.sigma);
+  t.insert("noise", nt);
+  const auto& o = s.optimizer;
+  if (s.command == "optimize")
+    t.insert("optimizer", toml::table{{"algorithm", o.algorithm}, {"local_algorithm", o.local_algorithm},
+                                      {"constraint_handling", o.constraint_handling},
+                                      {"polish", o.polish}, {"polish_fraction", o.polish_fraction}, {"penalty_weight", o.penalty_weight},
+                                      {"max_evals", o.max_evals}, {"max_time_s", o.max_time_s}, {"xtol_rel", o.xtol_rel},
+                                      {"ftol_rel", o.ftol_rel}, {"ftol_abs", o.ftol_abs}, {"initial_step", o.initial_step},
+                                      {"population", o.population}});
+  if (s.command == "sweep") {
+    toml::table base, levels;
+    for (const auto& [k, v] : s.sweep.base) base.insert(k, v);
+    for (const auto& [k, vals] : s.sweep.levels) {
+      toml::array a;
+      for (double v : vals) a.push_back(v);
+      levels.insert(k, a);
+    }
+    t.insert("sweep", toml::table{{"mode", s.sweep.mode}, {"base", base}, {"levels", levels}});
+  }
+  return t;
+}
+
+}  // namespace bionicwear::opt

@@ -1,0 +1,584 @@
+// optimize/: study parsing and validation, every NLopt algorithm setting on
+// analytic functions with known constrained minima (with and without
+// noise), grid snapping, the cache/history, resume after a kill, failure
+// handling, and the MPI farm (1 rank vs 2 ranks under mpiexec).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "design/util/error.hpp"
+#include "optimize/run.hpp"
+
+using namespace bionicwear;
+using namespace bionicwear::opt;
+namespace fs = std::filesystem;
+
+namespace {
+
+Study study_from(const std::string& text, const std::string& command = "optimize") {
+  return parse_study(toml::parse(text), "test.toml", command);
+}
+
+const char* kQuadratic = R"(
+[study]
+objective = "analytic:constrained-quadratic"
+[variables.x1]
+lower = 0.0
+upper = 5.0
+start = 0.5
+[variables.x2]
+lower = 0.0
+upper = 5.0
+start = 0.5
+)";
+
+std::string with_optimizer(const std::string& base, const std::string& opt_lines) {
+  return base + "[optimizer]\n" + opt_lines + "\n";
+}
+
+RunResult run_mem(const Study& s, std::optional<int> max_evals = std::nullopt) {
+  MpiSession mpi;
+  RunOptions ro;
+  ro.max_evals = max_evals;
+  return run_study(s, ro, mpi);
+}
+
+const CandidateResult& best_of(const RunResult& r) {
+  EXPECT_GE(r.best, 0);
+  return r.candidates.at(static_cast<std::size_t>(std::max(r.best, 0)));
+}
+
+std::string expect_input_error(const std::string& text, const std::string& command = "optimize") {
+  try {
+    study_from(text, command);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for:\n" << text;
+  return {};
+}
+
+std::string tmpdir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / fmt::format("bionicwear_opt_{}_{}", name, ::getpid());
+  fs::remove_all(p);
+  return p.string();
+}
+
+std::string write_study(const std::string& dir, const std::string& text) {
+  fs::create_directories(dir);
+  const std::string f = dir + "/study.toml";
+  std::ofstream(f) << text;
+  return f;
+}
+
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::vector<nlohmann::json> read_history(const std::string& dir) {
+  std::vector<nlohmann::json> v;
+  std::ifstream in(dir + "/history.jsonl");
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) v.push_back(nlohmann::json::parse(line));
+  return v;
+}
+
+nlohmann::json read_json(const std::string& f) {
+  std::ifstream in(f);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------- parsing ----
+TEST(Study, LinearRules) {
+  const std::vector<std::string> names{"a0", "b0", "c0"};
+  auto r = parse_linear_rule("a0 >= b0", names, "k");
+  EXPECT_DOUBLE_EQ(r.value({{"a0", 3}, {"b0", 2}, {"c0", 0}}), -1.0);
+  r = parse_linear_rule("2*a0 - b0 <= 3.5", names, "k");
+  EXPECT_DOUBLE_EQ(r.value({{"a0", 3}, {"b0", 2}, {"c0", 0}}), 0.5);
+  r = parse_linear_rule("c0 > 1.5 a0 + 1", names, "k");
+  EXPECT_DOUBLE_EQ(r.value({{"a0", 2}, {"b0", 0}, {"c0", 5}}), -1.0);
+  EXPECT_THROW(parse_linear_rule("a0 * b0 >= 1", names, "k"), InputError);
+  EXPECT_THROW(parse_linear_rule("a0 = b0", names, "k"), InputError);
+  EXPECT_THROW(parse_linear_rule("z9 >= 1", names, "k"), InputError);
+}
+
+TEST(Study, BadInputNamesKeyValueRule) {
+  const std::string q = kQuadratic;
+  auto msg = expect_input_error(q + "[optimizer]\nalgorithm = \"LN_FOO\"\n");
+  EXPECT_NE(msg.find("optimizer.algorithm = LN_FOO"), std::string::npos) << msg;
+  msg = expect_input_error(q + "[optimizer]\nmaxevals = 3\n");
+  EXPECT_NE(msg.find("optimizer.maxevals"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
+  msg = expect_input_error(q + "[objective]\ncentre = [1, 2]\n");
+  EXPECT_NE(msg.find("objective.centre"), std::string::npos) << msg;
+  msg = expect_input_error(q + "[bogus]\nx = 1\n");
+  EXPECT_NE(msg.find("bogus"), std::string::npos) << msg;
+  msg = expect_input_error(R"([study]
+objective = "analytic:sphere"
+[variables.k7]
+lower = 0.0
+upper = 1.0
+)");
+  EXPECT_NE(msg.find("variables.k7"), std::string::npos) << msg;
+  msg = expect_input_error(R"([study]
+objective = "analytic:nope"
+[variables.x1]
+lower = 0.0
+upper = 1.0
+)");
+  EXPECT_NE(msg.find("unknown objective"), std::string::npos) << msg;
+  msg = expect_input_error(R"([study]
+objective = "analytic:sphere"
+[variables.x1]
+lower = 2.0
+upper = 1.0
+)");
+  EXPECT_NE(msg.find("variables.x1.lower = 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("lower <= upper"), std::string::npos) << msg;
+  // Rules infeasible over the box.
+  msg = expect_input_error(q + "[constraints]\ndesign_rules = [\"x1 >= x2 + 6\"]\n");
+  EXPECT_NE(msg.find("constraints.design_rules"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no design within the bounds"), std::string::npos) << msg;
+  // Feasible box, infeasible start.
+  msg = expect_input_error(q + "[constraints]\ndesign_rules = [\"x1 >= x2 + 1\"]\n");
+  EXPECT_NE(msg.find("infeasible start"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("x1 >= x2 + 1"), std::string::npos) << msg;
+  msg = expect_input_error(q + "[constraints]\ndesign_rules = [\"x1 >= \"]\n");
+  EXPECT_NE(msg.find("design_rules[0]"), std::string::npos) << msg;
+  // Start outside bounds.
+  msg = expect_input_error(R"([study]
+objective = "analytic:sphere"
+[variables.x1]
+lower = 0.0
+upper = 1.0
+start = 2.0
+)");
+  EXPECT_NE(msg.find("variables.x1.start = 2"), std::string::npos) << msg;
+  // Sweep without levels.
+  msg = expect_input_error("[study]\nobjective = \"analytic:sphere\"\n[sweep]\nmode = \"oat\"\n", "sweep");
+  EXPECT_NE(msg.find("sweep.levels"), std::string::npos) << msg;
+}
+
+TEST(Study, SnapToManufacturingGrid) {
+  auto s = study_from(R"([study]
+objective = "analytic:sphere"
+[variables.x1]
+lower = 0.2
+upper = 5.0
+step = 0.5
+[variables.x2]
+lower = 0.0
+upper = 9.0
+integer = true
+)");
+  auto m = snap_point(s, {{"x1", 1.26}, {"x2", 3.49}});
+  EXPECT_DOUBLE_EQ(m["x1"], 1.5);
+  EXPECT_DOUBLE_EQ(m["x2"], 3.0);
+  m = snap_point(s, {{"x1", 0.21}, {"x2", 8.9}});
+  EXPECT_DOUBLE_EQ(m["x1"], 0.5);  // 0.0 would leave the box: next grid point inside
+  EXPECT_DOUBLE_EQ(m["x2"], 9.0);
+}
+
+// ---------------------------------------------------------- algorithms ----
+struct AlgCase {
+  std::string name;
+  std::string optimizer;  // [optimizer] lines
+  double tol_x;
+};
+
+class Algorithms : public ::testing::TestWithParam<AlgCase> {};
+
+TEST_P(Algorithms, FindConstrainedMinimumOfQuadratic) {
+  // min (x1-3)^2 + (x2-3)^2 s.t. throughput 1.02 - 0.01 (x1+x2) >= 0.98 -> (2, 2), f = 2.
+  const auto& c = GetParam();
+  const Study s = study_from(with_optimizer(kQuadratic, c.optimizer));
+  const RunResult r = run_mem(s);
+  const auto& b = best_of(r);
+  EXPECT_NEAR(b.x.at("x1"), 2.0, c.tol_x) << r.algorithm_used << " " << r.stop_reason;
+  EXPECT_NEAR(b.x.at("x2"), 2.0, c.tol_x) << r.algorithm_used;
+  EXPECT_NEAR(b.mean, 2.0, 4 * c.tol_x) << r.algorithm_used;
+  EXPECT_GE(b.throughput_ratio, 0.98 - 1e-9) << "throughput constraint violated by " << r.algorithm_used;
+  // Every candidate reported feasible honours the constraint.
+  for (const auto& cand : r.candidates)
+    if (cand.feasible) {
+      EXPECT_GE(cand.throughput_ratio, 0.98 - 1e-9);
+    }
+  EXPECT_LE(static_cast<int>(r.candidates.size()), s.optimizer.max_evals + 1);
+}
+
+TEST_P(Algorithms, FindConstrainedMinimumOfRosenbrockWithDesignRule) {
+  // Rosenbrock on [-1.5, 2]^2 with the design rule x1 <= 0.8: minimum at (0.8, 0.64), f = 0.04.
+  const auto& c = GetParam();
+  const std::string text = R"([study]
+objective = "analytic:rosenbrock"
+[variables.x1]
+lower = -1.5
+upper = 2.0
+start = -1.0
+[variables.x2]
+lower = -1.5
+upper = 2.0
+start = 1.0
+[constraints]
+design_rules = ["x1 <= 0.8"]
+)";
+  const Study s = study_from(with_optimizer(text, c.optimizer));
+  const RunResult r = run_mem(s);
+  const auto& b = best_of(r);
+  EXPECT_LE(b.x.at("x1"), 0.8 + 1e-9);
+  EXPECT_NEAR(b.x.at("x1"), 0.8, 2 * c.tol_x) << r.algorithm_used << " " << r.stop_reason;
+  EXPECT_NEAR(b.x.at("x2"), 0.64, 4 * c.tol_x) << r.algorithm_used;
+  EXPECT_NEAR(b.mean, 0.04, 10 * c.tol_x) << r.algorithm_used;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Every, Algorithms,
+    ::testing::Values(
+        AlgCase{"COBYLA", "algorithm = \"LN_COBYLA\"\nmax_evals = 3000\nxtol_rel = 1e-7", 0.01},
+        AlgCase{"BOBYQA_auglag", "algorithm = \"LN_BOBYQA\"\nmax_evals = 800\nxtol_rel = 1e-7", 0.01},
+        AlgCase{"SBPLX_auglag", "algorithm = \"LN_SBPLX\"\nmax_evals = 1500\nxtol_rel = 1e-7", 0.01},
+        AlgCase{"NELDERMEAD_auglag", "algorithm = \"LN_NELDERMEAD\"\nmax_evals = 1500\nxtol_rel = 1e-7", 0.01},
+        AlgCase{"SBPLX_penalty", "algorithm = \"LN_SBPLX\"\nconstraint_handling = \"penalty\"\nmax_evals = 1500\nxtol_rel = 1e-7", 0.01},
+        AlgCase{"DIRECT_L_auglag", "algorithm = \"GN_DIRECT_L\"\nmax_evals = 3000\nxtol_rel = 1e-5", 0.05},
+        AlgCase{"DIRECT_L_penalty", "algorithm = \"GN_DIRECT_L\"\nconstraint_handling = \"penalty\"\nmax_evals = 3000", 0.05},
+        AlgCase{"CRS2_LM_auglag", "algorithm = \"GN_CRS2_LM\"\nmax_evals = 3000\nxtol_rel = 1e-6", 0.05},
+        AlgCase{"ISRES", "algorithm = \"GN_ISRES\"\nmax_evals = 3000\nxtol_rel = 1e-6", 0.05},
+        AlgCase{"MLSL_LDS_auglag", "algorithm = \"G_MLSL_LDS\"\nlocal_algorithm = \"LN_COBYLA\"\nmax_evals = 3000\nxtol_rel = 1e-6", 0.05}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(Noise, NoisyQuadraticStillFindsTheConstrainedMinimum) {
+  for (const std::string alg : {"LN_COBYLA", "LN_BOBYQA", "GN_ISRES"}) {
+    const std::string text = R"([study]
+objective = "analytic:noisy-quadratic"
+seed = 5
+[objective]
+noise = 0.02
+[variables.x1]
+lower = 0.0
+upper = 5.0
+start = 0.5
+[variables.x2]
+lower = 0.0
+upper = 5.0
+start = 0.5
+[noise]
+replicates = 2
+reevaluate_top = 3
+reevaluate_replicates = 4
+[optimizer]
+max_evals = 600
+algorithm = ")" + alg + "\"\n";
+    const Study s = study_from(text);
+    const RunResult r = run_mem(s);
+    const auto& b = best_of(r);
+    // The true (noise-free) value at the chosen point is close to the optimum 2.
+    const double x1 = b.x.at("x1"), x2 = b.x.at("x2");
+    const double f_true = (x1 - 3) * (x1 - 3) + (x2 - 3) * (x2 - 3);
+    EXPECT_LT(f_true, 2.15) << alg << " chose (" << x1 << ", " << x2 << "): " << r.stop_reason;
+    EXPECT_GE(b.throughput_ratio, 0.98 - 1e-9) << alg;
+    EXPECT_NEAR(r.sigma, 0.02, 0.02) << alg << ": noise estimate from the baseline replicates";
+    EXPECT_GT(r.ftol_abs, 0.0) << alg << ": ftol_abs tied to the noise";
+    EXPECT_GE(b.n_ok, 6) << alg << ": top candidates re-evaluated";
+    EXPECT_GE(r.indistinguishable.size(), 1u);
+    EXPECT_GT(b.std, 0.0);
+  }
+}
+
+TEST(Noise, CommonRandomNumbersAndReplicates) {
+  const Study s = study_from(R"([study]
+objective = "analytic:noisy-quadratic"
+[variables.x1]
+lower = 0.0
+upper = 5.0
+[variables.x2]
+lower = 0.0
+upper = 5.0
+)");
+  auto ev = make_study_evaluator(s);
+  const Candidate a{{{"x1", 1.0}, {"x2", 1.0}}}, b{{{"x1", 1.0}, {"x2", 1.5}}};
+  // identical key -> identical result; other seed -> other noise
+  EXPECT_EQ(ev->evaluate(a, 11, 0).objective, ev->evaluate(a, 11, 0).objective);
+  EXPECT_NE(ev->evaluate(a, 11, 0).objective, ev->evaluate(a, 12, 1).objective);
+  // CRN: the common part of the noise cancels in differences.
+  double var_crn = 0, var_ind = 0;
+  for (int k = 0; k < 400; ++k) {
+    const double d_crn = ev->evaluate(a, 100 + k, 0).objective - ev->evaluate(b, 100 + k, 0).objective;
+    const double d_ind = ev->evaluate(a, 100 + k, 0).objective - ev->evaluate(b, 5000 + k, 0).objective;
+    var_crn += (d_crn - (8.0 - 6.25)) * (d_crn - (8.0 - 6.25));
+    var_ind += (d_ind - (8.0 - 6.25)) * (d_ind - (8.0 - 6.25));
+  }
+  EXPECT_LT(var_crn, 0.75 * var_ind);
+}
+
+TEST(Grid, SnappedOptimisationPaysOncePerGridPoint) {
+  const std::string text = R"([study]
+objective = "analytic:constrained-quadratic"
+[variables.x1]
+lower = 0.0
+upper = 5.0
+start = 0.5
+step = 0.5
+[variables.x2]
+lower = 0.0
+upper = 5.0
+start = 0.5
+step = 0.5
+[optimizer]
+algorithm = "LN_COBYLA"
+initial_step = 0.3
+)";
+  History h;  // via run_mem, memory only
+  const RunResult r = run_mem(study_from(text));
+  const auto& b = best_of(r);
+  EXPECT_DOUBLE_EQ(b.x.at("x1"), 2.0);
+  EXPECT_DOUBLE_EQ(b.x.at("x2"), 2.0);
+  std::set<std::string> seen;
+  for (const auto& c : r.candidates) {
+    for (const auto& [n, v] : c.x) EXPECT_DOUBLE_EQ(std::round(v / 0.5) * 0.5, v) << n;
+    std::string k;
+    for (const auto& [n, v] : c.x) k += fmt::format("{}={};", n, v);
+    EXPECT_TRUE(seen.insert(k).second) << "grid point evaluated twice: " << k;
+  }
+  EXPECT_EQ(r.stats.evaluated, static_cast<std::int64_t>(r.candidates.size()) + r.baseline_replicates);
+  EXPECT_GE(r.nlopt_calls, static_cast<int>(r.candidates.size()));
+}
+
+TEST(Grid, IntegerVariable) {
+  const RunResult r = run_mem(study_from(R"([study]
+objective = "analytic:sphere"
+[objective]
+center = [2.4, -1.0]
+[variables.x1]
+lower = -5
+upper = 5
+integer = true
+start = -4
+[variables.x2]
+lower = -3.0
+upper = 3.0
+start = 2.0
+[optimizer]
+algorithm = "LN_BOBYQA"
+)"));
+  const auto& b = best_of(r);
+  EXPECT_DOUBLE_EQ(b.x.at("x1"), 2.0);
+  EXPECT_NEAR(b.x.at("x2"), -1.0, 0.05);
+}
+
+// --------------------------------------------------------------- cache ----
+TEST(Cache, IdenticalKeysIdenticalResultsAndFileRoundTrip) {
+  const std::string dir = tmpdir("cache");
+  fs::create_directories(dir);
+  const std::string file = dir + "/history.jsonl";
+  Task t1 = make_task("ev@v1", Candidate{{{"x1", 1.5}, {"x2", 2.0}}}, 7, 0);
+  Task t2 = make_task("ev@v1", Candidate{{{"x2", 2.0}, {"x1", 1.5}}}, 7, 0);
+  EXPECT_EQ(t1.key, t2.key);
+  EXPECT_NE(t1.key, make_task("ev@v1", t1.c, 8, 1).key);            // seed/replicate
+  EXPECT_NE(t1.key, make_task("ev@v2", t1.c, 7, 0).key);            // version / fidelity
+  EXPECT_NE(t1.key, make_task("ev@v1", Candidate{}, 7, 0, true).key);  // baseline
+  {
+    History h(file);
+    Record r;
+    r.task = t1;
+    r.eval.objective = 0.1 + 0.2;
+    r.eval.throughput = 1.0 / 3.0;
+    r.eval.ok = true;
+    r.eval.extra = {{"zone2", 1e-9}};
+    h.append(r);
+  }
+  History h2(file);
+  ASSERT_NE(h2.find(t2.key), nullptr);
+  EXPECT_EQ(h2.find(t2.key)->eval.objective, 0.1 + 0.2);  // bit-identical
+  EXPECT_EQ(h2.find(t2.key)->eval.throughput, 1.0 / 3.0);
+  EXPECT_EQ(h2.find(t2.key)->eval.extra["zone2"].get<double>(), 1e-9);
+  // Torn last line (killed mid-write) is cut off, the record before kept.
+  { std::ofstream(file, std::ios::app) << "{\"key\":\"abc\",\"x\":{"; }
+  History h3(file);
+  EXPECT_EQ(h3.repaired_lines(), 1);
+  EXPECT_EQ(h3.records().size(), 1u);
+  History h4(file);
+  EXPECT_EQ(h4.repaired_lines(), 0);
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------- CLI ----
+namespace {
+const char* kResumeStudy = R"([study]
+name = "resume"
+objective = "analytic:constrained-quadratic"
+seed = 3
+[variables.x1]
+lower = 0.0
+upper = 5.0
+start = 0.5
+[variables.x2]
+lower = 0.0
+upper = 5.0
+start = 0.5
+[constraints]
+design_rules = ["x1 >= 0.5 * x2"]
+[optimizer]
+algorithm = "LN_COBYLA"
+max_evals = 60
+xtol_rel = 1e-6
+)";
+
+std::string cli() { return BIONICWEAR_CLI; }
+}  // namespace
+
+TEST(Resume, KilledRunRestartedRepeatsNothingAndEndsAtTheSameAnswer) {
+  const std::string base = tmpdir("resume");
+  const std::string f = write_study(base, kResumeStudy);
+  const std::string full = base + "/full", part = base + "/part", cut = base + "/cut";
+  ASSERT_EQ(sh(cli() + " optimize " + f + " -o " + full + " -q --no-plots"), 0);
+  const auto h_full = read_history(full);
+  const auto s_full = read_json(full + "/summary.json");
+
+  // (a) --max-evals k, then the full budget.
+  ASSERT_EQ(sh(cli() + " optimize " + f + " -o " + part + " -q --no-plots --max-evals 12"), 0);
+  const auto h_k = read_history(part);
+  ASSERT_EQ(sh(cli() + " optimize " + f + " -o " + part + " -q --no-plots"), 0);
+  const auto h_part = read_history(part);
+  const auto s_part = read_json(part + "/summary.json");
+  EXPECT_EQ(s_part["evaluations"]["history_loaded"].get<int>(), static_cast<int>(h_k.size()));
+  EXPECT_EQ(s_part["evaluations"]["new"].get<int>(), static_cast<int>(h_full.size() - h_k.size()));
+  EXPECT_EQ(h_part.size(), h_full.size());
+  std::set<std::string> keys;
+  for (const auto& j : h_part) EXPECT_TRUE(keys.insert(j["key"].get<std::string>()).second) << "repeated " << j["key"];
+  EXPECT_EQ(s_part["best"]["x"], s_full["best"]["x"]);
+  EXPECT_EQ(s_part["best"]["objective"], s_full["best"]["objective"]);
+
+  // (b) a history truncated by a kill (last records lost, last line torn).
+  fs::create_directories(cut);
+  {
+    std::ofstream out(cut + "/history.jsonl");
+    for (std::size_t i = 0; i < 20; ++i) out << h_full[i].dump() << "\n";
+    const std::string torn = h_full[20].dump();
+    out << torn.substr(0, torn.size() / 2);
+  }
+  ASSERT_EQ(sh(cli() + " optimize " + f + " -o " + cut + " -q --no-plots"), 0);
+  const auto s_cut = read_json(cut + "/summary.json");
+  EXPECT_EQ(s_cut["evaluations"]["history_loaded"].get<int>(), 20);
+  EXPECT_EQ(s_cut["evaluations"]["new"].get<int>(), static_cast<int>(h_full.size()) - 20);
+  EXPECT_EQ(s_cut["best"]["x"], s_full["best"]["x"]);
+  EXPECT_EQ(read_history(cut).size(), h_full.size());
+
+  // (c) a finished run started again evaluates nothing.
+  ASSERT_EQ(sh(cli() + " optimize " + f + " -o " + full + " -q --no-plots"), 0);
+  EXPECT_EQ(read_json(full + "/summary.json")["evaluations"]["new"].get<int>(), 0);
+  EXPECT_EQ(read_history(full).size(), h_full.size());
+  for (const char* out : {"best.toml", "history.csv", "candidates.csv", "summary.json", "report.md"})
+    EXPECT_TRUE(fs::exists(full + "/" + out)) << out;
+  fs::remove_all(base);
+}
+
+TEST(Cli, BadInputFailsBeforeAnyEvaluation) {
+  const std::string base = tmpdir("badcli");
+  const std::string f = write_study(base, std::string(kResumeStudy) + "[noise]\nreplicate = 3\n");
+  EXPECT_EQ(sh(cli() + " optimize " + f + " -o " + base + "/out -q 2> " + base + "/err.txt"), 2);
+  std::ifstream in(base + "/err.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("noise.replicate"), std::string::npos) << ss.str();
+  EXPECT_FALSE(fs::exists(base + "/out/history.jsonl"));
+  fs::remove_all(base);
+}
+
+namespace {
+const char* kSweepStudy = R"([study]
+name = "sweep"
+objective = "analytic:noisy-quadratic"
+seed = 9
+[objective]
+center = [4.0, 2.5, 50.0, 35.0]
+weights = [1.0, 2.0, 0.01, 0.02]
+throughput_coeffs = [0.0, -0.01, 0.0, 0.0]
+noise = 0.05
+fail_above = { a0 = 4.5 }
+[constraints]
+design_rules = ["a0 >= b0"]
+[noise]
+replicates = 2
+[sweep]
+mode = "oat"
+base = { a0 = 3.0, b0 = 2.0, c0 = 40.0, d0 = 30.0 }
+[sweep.levels]
+a0 = [2.0, 3.0, 4.0, 5.0]
+b0 = [1.5, 2.0, 2.5, 3.0]
+c0 = [30.0, 40.0, 50.0, 60.0]
+d0 = [25.0, 30.0, 35.0, 40.0]
+)";
+
+std::map<std::string, std::pair<bool, double>> history_values(const std::string& dir) {
+  std::map<std::string, std::pair<bool, double>> m;
+  for (const auto& j : read_history(dir)) {
+    const auto& e = j["eval"];
+    m[j["key"].get<std::string>()] = {e["ok"].get<bool>(), e["objective"].is_number() ? e["objective"].get<double>() : -1e300};
+  }
+  return m;
+}
+}  // namespace
+
+TEST(Sweep, ThesisOatDeduplicatesAndRecordsFailures) {
+  const std::string base = tmpdir("sweep");
+  const std::string f = write_study(base, kSweepStudy);
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/one -q --no-plots"), 0);
+  const auto s = read_json(base + "/one/summary.json");
+  EXPECT_EQ(s["candidates"].get<int>(), 13);  // Table 6.9: 1 base + 4 x 3
+  const auto h = read_history(base + "/one");
+  EXPECT_EQ(h.size(), 2u + 13u * 2u);         // baseline + 13 points, 2 replicates each
+  int failed = 0;
+  for (const auto& j : h)
+    if (!j["eval"]["ok"].get<bool>()) {
+      ++failed;
+      EXPECT_EQ(j["x"]["a0"].get<double>(), 5.0);
+      EXPECT_EQ(j["attempts"].get<int>(), 2);  // re-queued once, then recorded
+      EXPECT_NE(j["eval"]["error"].get<std::string>().find("simulated failure"), std::string::npos);
+    }
+  EXPECT_EQ(failed, 2);
+  EXPECT_EQ(s["evaluations"]["failed"].get<int>(), 2);
+  // True optimum of the stand-in on this grid: a0 = 4 or c0 = 50 (f = 2), within the noise.
+  EXPECT_LT(s["best"]["objective"].get<double>(), 2.1);
+  EXPECT_TRUE(s["best"]["feasible"].get<bool>());
+  // max-evals caps the points; rerun completes the rest from the history.
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/cap -q --no-plots --max-evals 5"), 0);
+  EXPECT_EQ(read_history(base + "/cap").size(), 2u + 5u * 2u);
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/cap -q --no-plots"), 0);
+  EXPECT_EQ(history_values(base + "/cap"), history_values(base + "/one"));
+  fs::remove_all(base);
+}
+
+TEST(Mpi, TwoRankSweepGivesTheSameHistoryAsOneRank) {
+  const std::string mpiexec = BIONICWEAR_MPIEXEC;
+  if (mpiexec.empty() || !fs::exists(mpiexec)) GTEST_SKIP() << "no mpiexec";
+  const std::string base = tmpdir("mpi");
+  const std::string f = write_study(base, kSweepStudy);
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/one -q --no-plots"), 0);
+  ASSERT_EQ(sh(mpiexec + " --allow-run-as-root --oversubscribe -n 2 " + cli() + " sweep " + f + " -o " + base +
+               "/two -q --no-plots > " + base + "/mpi.log 2>&1"),
+            0);
+  const auto one = history_values(base + "/one"), two = history_values(base + "/two");
+  EXPECT_EQ(one.size(), 28u);
+  EXPECT_EQ(one, two);
+  const auto s2 = read_json(base + "/two/summary.json");
+  EXPECT_EQ(s2["ranks"].get<int>(), 2);
+  std::set<int> ranks;
+  for (const auto& j : read_history(base + "/two")) ranks.insert(j["rank"].get<int>());
+  EXPECT_EQ(ranks, (std::set<int>{0, 1})) << "both ranks evaluated";
+  // Singleton MPI init (not launched by mpirun) works too.
+  ASSERT_EQ(sh("BIONICWEAR_MPI=1 " + cli() + " sweep " + f + " -o " + base + "/single -q --no-plots"), 0);
+  EXPECT_EQ(history_values(base + "/single"), one);
+  fs::remove_all(base);
+}
