@@ -1,0 +1,875 @@
+#include "dem/core/system.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "dem/contact/wear.hpp"
+#include "dem/walls/triangle.hpp"
+#include "design/util/error.hpp"
+
+namespace bionicwear::dem {
+
+namespace {
+constexpr size_t kParallelMin = 512;  // below this many particles, run serially
+
+inline int thread_id() { return omp_get_thread_num(); }
+}  // namespace
+
+System::System(MaterialTable materials, SimParams params) : mats_(std::move(materials)), params_(params) {
+  mats_.finalize();
+  require(params_.dt > 0 && std::isfinite(params_.dt), "time.dt", params_.dt, "must be > 0 (s)");
+  if (params_.periodic_axis >= 0) {
+    require(params_.periodic_axis <= 2, "periodic.axis", params_.periodic_axis, "must be x, y or z");
+    require(params_.periodic_hi > params_.periodic_lo, "periodic.max", params_.periodic_hi,
+            "must exceed periodic.min");
+  }
+  require(params_.merge_angle_deg >= 0 && params_.merge_angle_deg < 90, "walls.merge_angle_deg",
+          params_.merge_angle_deg, "must lie in [0, 90)");
+  require(params_.max_overlap_fraction > 0, "blowup.max_overlap_fraction", params_.max_overlap_fraction,
+          "must be > 0");
+  require(params_.max_speed > 0, "blowup.max_speed", params_.max_speed, "must be > 0 (m/s)");
+}
+
+int System::add_wall(Wall w) {
+  require(w.material() >= 0 && w.material() < mats_.size(), "walls." + w.name() + ".material", w.material(),
+          "unknown material");
+  walls_.push_back(std::move(w));
+  walls_.back().set_time(time_);
+  need_rebuild_ = true;
+  return static_cast<int>(walls_.size() - 1);
+}
+
+size_t System::add_particle(const ParticleInit& p) {
+  require(p.radius > 0 && std::isfinite(p.radius), "particle.radius", p.radius, "must be > 0 (m)");
+  require(p.material >= 0 && p.material < mats_.size(), "particle.material", p.material, "unknown material");
+  const Material& M = mats_[p.material];
+  const double m = M.density_kg_m3 * 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+  x_.push_back(p.position);
+  v_.push_back(p.velocity);
+  w_.push_back((p.flags & kNoRotation) ? Vec3{} : p.omega);
+  f_.push_back(params_.gravity * m + p.body_force);
+  t_.push_back({});
+  x0_.push_back(p.position);
+  bf_.push_back(p.body_force);
+  r_.push_back(p.radius);
+  m_.push_back(m);
+  inv_m_.push_back(1.0 / m);
+  inv_i_.push_back((p.flags & kNoRotation) ? 0.0 : 1.0 / (0.4 * m * p.radius * p.radius));
+  mat_.push_back(p.material);
+  id_.push_back(next_id_++);
+  flags_.push_back(p.flags);
+  slots_.resize(slots_.size() + kMaxWallContacts);
+  ns_.push_back(0);
+  flag_.push_back(0);
+  need_rebuild_ = true;
+  return x_.size() - 1;
+}
+
+double System::max_radius() const {
+  double r = 0;
+  for (double q : r_) r = std::max(r, q);
+  return r;
+}
+
+double System::kinetic_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < size(); ++i) {
+    e += 0.5 * m_[i] * norm2(v_[i]);
+    if (inv_i_[i] > 0) e += 0.5 * norm2(w_[i]) / inv_i_[i];
+  }
+  return e;
+}
+
+int System::add_plane_sensor(const Vec3& p, const Vec3& n) {
+  require(norm2(n) > 0, "sensors.normal", "(0,0,0)", "must be non-zero");
+  require(sensor_p_.size() < 8, "sensors", sensor_p_.size() + 1, "at most 8 plane sensors");
+  sensor_p_.push_back(p);
+  sensor_n_.push_back(normalized(n));
+  sensor_fixed_.push_back(0);
+  sensor_count_.push_back(0);
+  return static_cast<int>(sensor_p_.size() - 1);
+}
+
+Vec3 System::min_image(Vec3 d) const {
+  if (params_.periodic_axis >= 0) {
+    const double L = params_.periodic_hi - params_.periodic_lo;
+    double& c = d[params_.periodic_axis];
+    if (c > 0.5 * L) c -= L;
+    else if (c < -0.5 * L) c += L;
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------
+// Removal (stable) with history remap.
+void System::remove_particles(const std::vector<char>& remove) {
+  const size_t n = size();
+  std::vector<uint32_t> new2old;
+  new2old.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    if (!remove[i]) new2old.push_back(static_cast<uint32_t>(i));
+  if (new2old.size() == n) return;
+  // Old neighbour history keyed by old indices (kept for the import).
+  std::vector<uint32_t> old_start = nb_start_, old_j = nb_j_;
+  std::vector<Vec3> old_xi = nb_xi_;
+  std::vector<uint32_t> old2new(n, UINT32_MAX);
+  for (size_t k = 0; k < new2old.size(); ++k) old2new[new2old[k]] = static_cast<uint32_t>(k);
+  auto compact = [&](auto& vec) {
+    for (size_t k = 0; k < new2old.size(); ++k) vec[k] = vec[new2old[k]];
+    vec.resize(new2old.size());
+  };
+  compact(x_); compact(v_); compact(w_); compact(f_); compact(t_); compact(x0_); compact(bf_);
+  compact(r_); compact(m_); compact(inv_m_); compact(inv_i_); compact(mat_); compact(id_); compact(flags_);
+  compact(ns_); compact(flag_);
+  for (size_t k = 0; k < new2old.size(); ++k)
+    for (int s = 0; s < kMaxWallContacts; ++s)
+      slots_[k * kMaxWallContacts + s] = slots_[new2old[k] * kMaxWallContacts + s];
+  slots_.resize(new2old.size() * kMaxWallContacts);
+  // Translate the old list to new indices, dropping removed particles.
+  std::vector<uint32_t> ns(new2old.size() + 1, 0), nj;
+  std::vector<Vec3> nxi;
+  if (!old_start.empty()) {
+    for (size_t k = 0; k < new2old.size(); ++k) {
+      const uint32_t oi = new2old[k];
+      for (uint32_t q = old_start[oi]; q < old_start[oi + 1]; ++q) {
+        const uint32_t nj_ = old2new[old_j[q]];
+        if (nj_ == UINT32_MAX) continue;
+        nj.push_back(nj_);
+        nxi.push_back(old_xi[q]);
+      }
+      ns[k + 1] = static_cast<uint32_t>(nj.size());
+    }
+    nb_start_ = std::move(ns);
+    nb_j_ = std::move(nj);
+    nb_xi_ = std::move(nxi);
+  }
+  need_rebuild_ = true;
+}
+
+// ---------------------------------------------------------------------------
+// Neighbour list, wall candidates.
+void System::rebuild() {
+  const size_t n = size();
+  const double rmax = std::max(max_radius(), 1e-12);
+  if (skin_ <= 0) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
+  if (rebuilds_ == 0)
+    for (auto& w : walls_) w.build_bins(2 * rmax + skin_);
+  ++rebuilds_;
+
+  std::vector<uint32_t> old_start, old_j;
+  std::vector<Vec3> old_xi;
+  old_start.swap(nb_start_);
+  old_j.swap(nb_j_);
+  old_xi.swap(nb_xi_);
+  if (old_start.size() != n + 1) old_start.clear();
+
+  // --- cell list ---
+  double cs = 2 * rmax + skin_;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], x_[i][k]);
+      hi[k] = std::max(hi[k], x_[i][k]);
+    }
+  const int pa = params_.periodic_axis;
+  int dims[3] = {1, 1, 1};
+  bool wrap = false;
+  for (;;) {
+    double cells = 1;
+    for (int k = 0; k < 3; ++k) {
+      if (k == pa) {
+        const double L = params_.periodic_hi - params_.periodic_lo;
+        dims[k] = static_cast<int>(std::floor(L / cs));
+        wrap = dims[k] >= 3;
+        if (!wrap) dims[k] = 1;
+        lo[k] = params_.periodic_lo;
+      } else {
+        dims[k] = n ? std::max(1, static_cast<int>((hi[k] - lo[k]) / cs) + 1) : 1;
+      }
+      cells *= dims[k];
+    }
+    if (cells <= 2.0 * static_cast<double>(n) + 1024) break;
+    cs *= 1.3;
+  }
+  const double csp = (pa >= 0 && wrap) ? (params_.periodic_hi - params_.periodic_lo) / dims[pa] : cs;
+  const size_t ncell = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  auto cell_coord = [&](const Vec3& p, int k) {
+    const double h = (k == pa && wrap) ? csp : cs;
+    return std::clamp(static_cast<int>(std::floor((p[k] - lo[k]) / h)), 0, dims[k] - 1);
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const int c0 = cell_coord(x_[i], 0), c1 = cell_coord(x_[i], 1), c2 = cell_coord(x_[i], 2);
+    cell_of_[i] = static_cast<uint32_t>((static_cast<size_t>(c2) * dims[1] + c1) * dims[0] + c0);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  {
+    std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<uint32_t>(i);
+  }
+
+  // --- pairs: count, then fill; per-i lists sorted ascending ---
+  std::vector<uint32_t> cnt(n + 1, 0);
+  auto scan = [&](size_t i, uint32_t* out) -> uint32_t {
+    const size_t c = cell_of_[i];
+    const int cx = static_cast<int>(c % dims[0]), cy = static_cast<int>((c / dims[0]) % dims[1]),
+              cz = static_cast<int>(c / (static_cast<size_t>(dims[0]) * dims[1]));
+    uint32_t m = 0;
+    const int ext[3] = {std::min(dims[0], 3), std::min(dims[1], 3), std::min(dims[2], 3)};
+    for (int dz = 0; dz < ext[2]; ++dz)
+      for (int dy = 0; dy < ext[1]; ++dy)
+        for (int dx = 0; dx < ext[0]; ++dx) {
+          int q[3] = {cx + (ext[0] == 3 ? dx - 1 : dx - cx), cy + (ext[1] == 3 ? dy - 1 : dy - cy),
+                      cz + (ext[2] == 3 ? dz - 1 : dz - cz)};
+          bool ok = true;
+          for (int k = 0; k < 3; ++k) {
+            if (q[k] < 0 || q[k] >= dims[k]) {
+              if (k == pa && wrap) q[k] = (q[k] + dims[k]) % dims[k];
+              else ok = false;
+            }
+          }
+          if (!ok) continue;
+          const size_t cc = (static_cast<size_t>(q[2]) * dims[1] + q[1]) * dims[0] + q[0];
+          for (uint32_t s = cell_start_[cc]; s < cell_start_[cc + 1]; ++s) {
+            const uint32_t j = cell_items_[s];
+            if (j <= i) continue;
+            const double cut = r_[i] + r_[j] + skin_;
+            if (norm2(min_image(x_[i] - x_[j])) < cut * cut) {
+              if (out) out[m] = j;
+              ++m;
+            }
+          }
+        }
+    if (out) std::sort(out, out + m);
+    return m;
+  };
+  // With fewer than 3 cells along an axis every cell is visited, so no
+  // pair is seen twice; with >= 3 the 27-stencil is exact.
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (size_t i = 0; i < n; ++i) cnt[i + 1] = scan(i, nullptr);
+  nb_start_.assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
+  const size_t np = nb_start_[n];
+  nb_j_.resize(np);
+  nb_xi_.assign(np, Vec3{});
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (size_t i = 0; i < n; ++i) {
+    scan(i, nb_j_.data() + nb_start_[i]);
+    // import history from the old list (same indices)
+    if (!old_start.empty()) {
+      const uint32_t* ob = old_j.data() + old_start[i];
+      const uint32_t* oe = old_j.data() + old_start[i + 1];
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+        const uint32_t* it = std::lower_bound(ob, oe, nb_j_[k]);
+        if (it != oe && *it == nb_j_[k]) nb_xi_[k] = old_xi[static_cast<size_t>(it - old_j.data())];
+      }
+    }
+  }
+  pf_.assign(np, Vec3{});
+  ti_.assign(np, Vec3{});
+  tj_.assign(np, Vec3{});
+  nb_touch_.assign(np, 0);
+  // reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i
+  rev_start_.assign(n + 1, 0);
+  for (size_t k = 0; k < np; ++k) ++rev_start_[nb_j_[k] + 1];
+  for (size_t i = 0; i < n; ++i) rev_start_[i + 1] += rev_start_[i];
+  rev_k_.resize(np);
+  {
+    std::vector<uint32_t> fill(rev_start_.begin(), rev_start_.end() - 1);
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) rev_k_[fill[nb_j_[k]]++] = k;
+  }
+
+  // --- wall candidates ---
+  wc_start_.assign(n + 1, 0);
+  wc_tri_.clear();
+  wc_wall_.clear();
+  if (!walls_.empty()) {
+    const int nt = omp_get_max_threads();
+    std::vector<std::vector<uint32_t>> ttri(static_cast<size_t>(nt));
+    std::vector<std::vector<uint16_t>> twall(static_cast<size_t>(nt));
+#pragma omp parallel if (n >= kParallelMin)
+    {
+      const int tid = thread_id();
+      auto& tt = ttri[static_cast<size_t>(tid)];
+      auto& tw = twall[static_cast<size_t>(tid)];
+      std::vector<uint32_t> tmp;
+#pragma omp for schedule(static)
+      for (size_t i = 0; i < n; ++i) {
+        uint32_t c = 0;
+        for (size_t w = 0; w < walls_.size(); ++w) {
+          tmp.clear();
+          walls_[w].query(walls_[w].to_body(x_[i]), r_[i] + skin_, tmp);
+          for (uint32_t t : tmp) {
+            tt.push_back(t);
+            tw.push_back(static_cast<uint16_t>(w));
+          }
+          c += static_cast<uint32_t>(tmp.size());
+        }
+        wc_start_[i + 1] = c;
+      }
+    }
+    for (size_t i = 0; i < n; ++i) wc_start_[i + 1] += wc_start_[i];
+    for (int t = 0; t < nt; ++t) {
+      wc_tri_.insert(wc_tri_.end(), ttri[static_cast<size_t>(t)].begin(), ttri[static_cast<size_t>(t)].end());
+      wc_wall_.insert(wc_wall_.end(), twall[static_cast<size_t>(t)].begin(), twall[static_cast<size_t>(t)].end());
+    }
+  }
+  x0_ = x_;
+  wall_travel_ = 0;
+  need_rebuild_ = false;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> System::neighbor_pairs() {
+  if (need_rebuild_) rebuild();
+  std::vector<std::pair<uint32_t, uint32_t>> p;
+  for (size_t i = 0; i < size(); ++i)
+    for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) p.emplace_back(static_cast<uint32_t>(i), nb_j_[k]);
+  return p;
+}
+
+// ---------------------------------------------------------------------------
+// Wall contacts of one particle.
+namespace {
+struct Candidate {
+  Vec3 point, normal;  // body frame
+  double dist;
+  uint32_t tri;
+  uint16_t wall;
+  Feature feature;
+  bool accepted;
+};
+}  // namespace
+
+void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals& tot, Vec3& F, Vec3& T) {
+  const uint32_t b = wc_start_[i], e = wc_start_[i + 1];
+  WallSlot* slots = &slots_[i * kMaxWallContacts];
+  const int nprev = ns_[i];
+  if (b == e) {
+    ns_[i] = 0;
+    return;
+  }
+  constexpr int kMaxCand = 32;
+  Candidate cand[kMaxCand];
+  int nc = 0;
+  const double r = r_[i];
+  const double r2 = r * r;
+  int cur_wall = -1;
+  Vec3 q;
+  for (uint32_t k = b; k < e && nc < kMaxCand; ++k) {
+    const int w = wc_wall_[k];
+    const Wall& W = walls_[static_cast<size_t>(w)];
+    if (w != cur_wall) {
+      q = W.to_body(x_[i]);
+      cur_wall = w;
+    }
+    const uint32_t t = wc_tri_[k];
+    const ClosestPoint cp = closest_point_on_triangle(q, W.v0(t), W.v1(t), W.v2(t));
+    const Vec3 d = q - cp.point;
+    const double d2 = norm2(d);
+    if (d2 >= r2 || d2 <= 0) continue;
+    if (dot(d, W.normal(t)) <= 0) continue;  // behind this triangle
+    const double dist = std::sqrt(d2);
+    cand[nc++] = {cp.point, d / dist, dist, t, static_cast<uint16_t>(w), cp.feature, false};
+  }
+  if (nc == 0) {
+    ns_[i] = 0;
+    return;
+  }
+  // Order: faces, then edges, then vertices; deeper first; then by triangle.
+  std::sort(cand, cand + nc, [](const Candidate& a, const Candidate& c) {
+    if (a.feature != c.feature) return a.feature < c.feature;
+    if (a.wall != c.wall) return a.wall < c.wall;
+    if (a.dist != c.dist) return a.dist < c.dist;
+    return a.tri < c.tri;
+  });
+  const double tol = 1e-9 + 1e-6 * r;
+  const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
+  int acc[kMaxCand];
+  int na = 0;
+  for (int c = 0; c < nc; ++c) {
+    const Candidate& C = cand[c];
+    bool drop = false;
+    for (int a = 0; a < na && !drop; ++a) {
+      const Candidate& A = cand[acc[a]];
+      if (A.wall != C.wall) continue;
+      if (dot(A.normal, C.normal) > cos_merge) drop = true;  // same physical contact
+      else if (C.feature != Feature::Face) {
+        const Wall& W = walls_[C.wall];
+        const ClosestPoint on = closest_point_on_triangle(C.point, W.v0(A.tri), W.v1(A.tri), W.v2(A.tri));
+        if (norm2(on.point - C.point) < tol * tol) drop = true;  // lies on an accepted triangle
+      }
+    }
+    if (!drop) {
+      cand[c].accepted = true;
+      acc[na++] = c;
+    }
+  }
+  if (na > kMaxWallContacts) na = kMaxWallContacts;
+  // Match accepted contacts to last step's slots to carry the history.
+  WallSlot prev[kMaxWallContacts];
+  for (int s = 0; s < nprev; ++s) prev[s] = slots[s];
+  bool used[kMaxWallContacts] = {false, false, false, false};
+  const double dt = params_.dt;
+  const Vec3 xi_pos = x_[i];
+  struct Pending {
+    Vec3 n, arm, v_rel, ft;
+    double fn;
+    bool is_new;
+    int cand;
+  };
+  Pending pend[kMaxWallContacts];
+  for (int a = 0; a < na; ++a) {
+    const Candidate& A = cand[acc[a]];
+    const Wall& W = walls_[A.wall];
+    const Vec3 n = W.dir_to_lab(A.normal);
+    int best = -1;
+    double bestdot = 0.5;
+    for (int s = 0; s < nprev; ++s) {
+      if (used[s] || prev[s].wall != A.wall) continue;
+      const double dd = dot(prev[s].normal, n);
+      if (dd > bestdot) {
+        bestdot = dd;
+        best = s;
+      }
+    }
+    Vec3 xi;
+    bool is_new = true;
+    if (best >= 0) {
+      used[best] = true;
+      xi = prev[best].xi;
+      is_new = false;
+    }
+    const double delta = r - A.dist;
+    if (delta > params_.max_overlap_fraction * r) flag_[i] = 2;
+    const double lever = r - 0.5 * delta;
+    const Vec3 arm = n * (-lever);
+    const Vec3 cpt = xi_pos + arm;
+    ContactGeometry g;
+    g.n = n;
+    g.overlap = delta;
+    g.r_eff = r;
+    g.m_eff = m_[i];
+    g.inertia_eff = 0.4 * m_[i] * r * r;
+    g.v_rel = v_[i] + cross(w_[i], arm) - W.velocity_at(cpt);
+    g.w_rel = w_[i] - W.angular_velocity();
+    const PairCoeffs& pc = mats_.coeffs(mat_[i], W.material());
+    const ContactForce cf = evaluate_contact(params_.model, g, pc, xi, dt);
+    F += cf.force;
+    if (inv_i_[i] > 0) T += cross(arm, cf.force) + cf.roll_torque;
+    slots[a] = {n, xi, A.tri, A.wall};
+    Pending& P = pend[a];
+    P.n = n;
+    P.arm = arm;
+    P.v_rel = g.v_rel;
+    P.ft = cf.ft;
+    P.fn = cf.fn;
+    P.is_new = is_new;
+    P.cand = acc[a];
+  }
+  // Wear and impulses are booked with force and velocity at the same time
+  // level (the end of the step): v(t+dt) = v(t+dt/2) + F/m dt/2 with the
+  // particle's final force, so that sum F.v dt is a consistent quadrature
+  // of the work integrals of Eq. 5.19 (see docs/dem.md).
+  Vec3 dv = F * (inv_m_[i] * 0.5 * dt);
+  const uint8_t fl = flags_[i];
+  if (fl & kLockX) dv.x = 0;
+  if (fl & kLockY) dv.y = 0;
+  if (fl & kLockZ) dv.z = 0;
+  const Vec3 dw = inv_i_[i] > 0 ? T * (inv_i_[i] * 0.5 * dt) : Vec3{};
+  for (int a = 0; a < na; ++a) {
+    const Pending& P = pend[a];
+    const Candidate& A = cand[P.cand];
+    const Wall& W = walls_[A.wall];
+    const Vec3 vr = P.v_rel + dv + cross(dw, P.arm);
+    const Vec3 n = P.n;
+    const double vn = dot(vr, n);
+    const Vec3 vt = vr - n * vn;
+    const double vt_abs = norm(vt);
+    const double fnp = P.fn > 0 ? P.fn : 0.0;
+    const double ftm = norm(P.ft);
+    uint32_t book[kMaxCand];
+    int nb = 0;
+    book[nb++] = A.tri;
+    if (A.feature != Feature::Face)
+      for (int c = 0; c < nc; ++c) {
+        const Candidate& C = cand[c];
+        if (C.accepted || C.wall != A.wall || norm2(C.point - A.point) >= tol * tol) continue;
+        bool dup = false;
+        for (int q2 = 0; q2 < nb; ++q2) dup |= book[q2] == C.tri;
+        if (!dup) book[nb++] = C.tri;
+      }
+    const double share = 1.0 / nb;
+    const double alpha = mats_[W.material()].archard_alpha_m2_n;
+    WearRecord R;
+    R.wall = A.wall;
+    R.share = static_cast<float>(share);
+    R.archard = ArchardWear::volume(alpha, fnp, vt_abs, dt) * share;
+    R.ec = ImpactEnergyWear::cutting(P.ft, vt, dt) * share;
+    R.ed = ImpactEnergyWear::deformation(P.fn, vn, dt) * share;
+    R.in = P.fn * dt * share;
+    R.it = ftm * dt * share;
+    R.count = P.is_new ? share : 0.0;
+    R.fn = P.fn * share;
+    R.ft = ftm * share;
+    for (int q2 = 0; q2 < nb; ++q2) {
+      R.tri = book[q2];
+      rec.push_back(R);
+    }
+    tot.fn += P.fn;
+    tot.ft += ftm;
+    ++tot.wall_contacts;
+  }
+  ns_[i] = static_cast<uint8_t>(na);
+}
+
+// ---------------------------------------------------------------------------
+void System::compute_forces() {
+  const size_t n = size();
+  const double dt = params_.dt;
+  const ContactModel& model = params_.model;
+  const double ovl = params_.max_overlap_fraction;
+  int64_t pair_contacts = 0;
+  const int nt = omp_get_max_threads();
+  if (thread_rec_.size() < static_cast<size_t>(nt)) thread_rec_.resize(static_cast<size_t>(nt));
+  for (auto& v : thread_rec_) v.clear();
+  std::vector<StepTotals> ttot(static_cast<size_t>(nt));
+  const Vec3 g = params_.gravity;
+#pragma omp parallel if (n >= kParallelMin)
+  {
+#pragma omp for schedule(static) reduction(+ : pair_contacts)
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3 xi = x_[i];
+      const double ri = r_[i];
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+        const uint32_t j = nb_j_[k];
+        const Vec3 d = min_image(xi - x_[j]);
+        const double rs = ri + r_[j];
+        const double d2 = norm2(d);
+        if (d2 >= rs * rs) {
+          if (nb_touch_[k]) {
+            nb_touch_[k] = 0;
+            pf_[k] = ti_[k] = tj_[k] = Vec3{};
+            nb_xi_[k] = Vec3{};
+          }
+          continue;
+        }
+        ++pair_contacts;
+        nb_touch_[k] = 1;
+        const double dist = std::sqrt(d2);
+        const Vec3 nrm = d / dist;
+        const double delta = rs - dist;
+        if (delta > ovl * std::min(ri, r_[j])) flag_[i] = 2;
+        const double ai = ri - 0.5 * delta, aj = r_[j] - 0.5 * delta;
+        ContactGeometry geo;
+        geo.n = nrm;
+        geo.overlap = delta;
+        geo.r_eff = ri * r_[j] / rs;
+        geo.m_eff = m_[i] * m_[j] / (m_[i] + m_[j]);
+        const double Ii = 0.4 * m_[i] * ri * ri, Ij = 0.4 * m_[j] * r_[j] * r_[j];
+        geo.inertia_eff = Ii * Ij / (Ii + Ij);
+        geo.v_rel = (v_[i] - cross(w_[i], nrm) * ai) - (v_[j] + cross(w_[j], nrm) * aj);
+        geo.w_rel = w_[i] - w_[j];
+        const PairCoeffs& pc = mats_.coeffs(mat_[i], mat_[j]);
+        const ContactForce cf = evaluate_contact(model, geo, pc, nb_xi_[k], dt);
+        pf_[k] = cf.force;
+        // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
+        const Vec3 nxf = cross(nrm, cf.force);
+        ti_[k] = nxf * (-ai) + cf.roll_torque;
+        tj_[k] = nxf * (-aj) - cf.roll_torque;
+      }
+    }
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      const int tid = thread_id();
+      Vec3 F = g * m_[i] + bf_[i];
+      Vec3 T;
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+        F += pf_[k];
+        T += ti_[k];
+      }
+      for (uint32_t q = rev_start_[i]; q < rev_start_[i + 1]; ++q) {
+        const uint32_t k = rev_k_[q];
+        F -= pf_[k];
+        T += tj_[k];
+      }
+      if (!walls_.empty()) wall_contacts_of(i, thread_rec_[static_cast<size_t>(tid)], ttot[static_cast<size_t>(tid)], F, T);
+      f_[i] = F;
+      t_[i] = inv_i_[i] > 0 ? T : Vec3{};
+    }
+  }
+  // Book wear in particle order (thread chunks are contiguous and ordered).
+  totals_ = StepTotals{};
+  totals_.pair_contacts = pair_contacts;
+  for (int t = 0; t < nt; ++t) {
+    for (const WearRecord& R : thread_rec_[static_cast<size_t>(t)]) {
+      TriangleWear& W = walls_[R.wall].wear;
+      W.archard_m3[R.tri] += R.archard;
+      W.cutting_j[R.tri] += R.ec;
+      W.deformation_j[R.tri] += R.ed;
+      W.impulse_n_ns[R.tri] += R.in;
+      W.impulse_t_ns[R.tri] += R.it;
+      W.contacts[R.tri] += R.count;
+    }
+    totals_.fn += ttot[static_cast<size_t>(t)].fn;
+    totals_.ft += ttot[static_cast<size_t>(t)].ft;
+    totals_.wall_contacts += ttot[static_cast<size_t>(t)].wall_contacts;
+  }
+}
+
+void System::check_blowup() {
+  const size_t n = size();
+  for (size_t i = 0; i < n; ++i) {
+    if (!flag_[i]) continue;
+    const int code = flag_[i];
+    std::string cause;
+    if (code == 1)
+      cause = "non-finite position, velocity or force (numerical blow-up: time step too large for the "
+              "stiffness, or particles inserted overlapping)";
+    else if (code == 2)
+      cause = fmt::format("overlap above {} of the radius (time step too large, particles inserted "
+                          "overlapping, or a wall moving into particles)",
+                          params_.max_overlap_fraction);
+    else
+      cause = fmt::format("speed {:.4g} m/s above the bound {} m/s (blow-up: time step too large, "
+                          "overlapping insertion, or a too strong body force)",
+                          norm(v_[i]), params_.max_speed);
+    throw SimulationError(fmt::format("particle id {} (index {}) at t = {:.6g} s, step {}, position ({:.6g}, "
+                                      "{:.6g}, {:.6g}) m: {}",
+                                      id_[i], i, time_, step_, x_[i].x, x_[i].y, x_[i].z, cause));
+  }
+}
+
+void System::run_steps(int64_t nsteps) {
+  const size_t n0 = size();
+  (void)n0;
+  if (!forces_valid_) {
+    for (auto& w : walls_) w.set_time(time_);
+    rebuild();
+    compute_forces();
+    forces_valid_ = true;
+  }
+  const double dt = params_.dt;
+  const double hdt = 0.5 * dt;
+  const int pa = params_.periodic_axis;
+  const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
+  const double vmax2 = params_.max_speed * params_.max_speed;
+  const int nsens = static_cast<int>(sensor_p_.size());
+  double wall_speed = 0;
+  for (const auto& w : walls_) wall_speed = std::max(wall_speed, w.max_point_speed());
+  for (int64_t s = 0; s < nsteps; ++s) {
+    const size_t n = size();
+    double maxd2 = 0;
+    int bad = 0;
+    int64_t sfix[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int64_t scnt[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+#pragma omp parallel for schedule(static) reduction(max : maxd2, bad) if (n >= kParallelMin)
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
+      const uint8_t fl = flags_[i];
+      if (fl & kLockX) v.x = 0;
+      if (fl & kLockY) v.y = 0;
+      if (fl & kLockZ) v.z = 0;
+      v_[i] = v;
+      if (inv_i_[i] > 0) w_[i] += t_[i] * (inv_i_[i] * hdt);
+      const Vec3 xold = x_[i];
+      Vec3 x = xold + v * dt;
+      for (int k = 0; k < nsens; ++k) {
+        const double s0 = dot(xold - sensor_p_[static_cast<size_t>(k)], sensor_n_[static_cast<size_t>(k)]);
+        const double s1 = dot(x - sensor_p_[static_cast<size_t>(k)], sensor_n_[static_cast<size_t>(k)]);
+        if ((s0 < 0) != (s1 < 0)) {
+          const int64_t mf = std::llround(m_[i] * 1e15);
+          const int sign = s1 >= 0 ? 1 : -1;
+#pragma omp atomic
+          sfix[k] += sign * mf;
+#pragma omp atomic
+          scnt[k] += sign;
+        }
+      }
+      if (pa >= 0) {
+        if (x[pa] < plo) {
+          x[pa] += L;
+          x0_[i][pa] += L;
+        } else if (x[pa] >= phi) {
+          x[pa] -= L;
+          x0_[i][pa] -= L;
+        }
+      }
+      x_[i] = x;
+      const double d2 = norm2(x - x0_[i]);
+      if (d2 > maxd2) maxd2 = d2;
+      if (!(d2 < 1e300)) {  // NaN
+        flag_[i] = 1;
+        bad = 1;
+      }
+    }
+    for (int k = 0; k < nsens; ++k) {
+      sensor_fixed_[static_cast<size_t>(k)] += sfix[k];
+      sensor_count_[static_cast<size_t>(k)] += scnt[k];
+    }
+    time_ += dt;
+    ++step_;
+    bool wall_moving = false;
+    for (auto& w : walls_) {
+      w.set_time(time_);
+      wall_moving |= w.moving_now();
+    }
+    if (wall_moving) wall_travel_ += wall_speed * dt;
+    if (bad) check_blowup();
+    if (need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild();
+    compute_forces();
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kParallelMin)
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
+      const uint8_t fl = flags_[i];
+      if (fl & kLockX) v.x = 0;
+      if (fl & kLockY) v.y = 0;
+      if (fl & kLockZ) v.z = 0;
+      v_[i] = v;
+      if (inv_i_[i] > 0) w_[i] += t_[i] * (inv_i_[i] * hdt);
+      const double v2 = norm2(v);
+      if (!(v2 <= vmax2)) {
+        flag_[i] = std::isfinite(v2) && finite(f_[i]) ? 3 : 1;
+        bad = 1;
+      } else if (flag_[i]) {
+        bad = 1;
+      }
+    }
+    if (bad) check_blowup();
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Checkpoint (binary, native endianness, versioned).
+namespace {
+constexpr uint64_t kMagic = 0x42574445'4d434b31ULL;  // "BWDEMCK1"
+template <typename T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <typename T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+  if (!in) throw InputError("checkpoint: truncated file");
+}
+template <typename T>
+void putv(std::ostream& o, const std::vector<T>& v) {
+  put<uint64_t>(o, v.size());
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <typename T>
+void getv(std::istream& in, std::vector<T>& v) {
+  uint64_t n = 0;
+  get(in, n);
+  if (n > (uint64_t(1) << 34)) throw InputError("checkpoint: corrupt size");
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!in) throw InputError("checkpoint: truncated file");
+}
+}  // namespace
+
+void System::save(std::ostream& o) const {
+  put(o, kMagic);
+  put(o, time_);
+  put(o, step_);
+  put(o, next_id_);
+  put(o, skin_);
+  put(o, forces_valid_);
+  std::ostringstream rs;
+  rs << rng_;
+  const std::string rstr = rs.str();
+  put<uint64_t>(o, rstr.size());
+  o.write(rstr.data(), static_cast<std::streamsize>(rstr.size()));
+  putv(o, x_); putv(o, v_); putv(o, w_); putv(o, f_); putv(o, t_); putv(o, bf_);
+  putv(o, r_); putv(o, m_); putv(o, inv_m_); putv(o, inv_i_); putv(o, mat_); putv(o, id_); putv(o, flags_);
+  putv(o, slots_); putv(o, ns_);
+  // pair history (only pairs in contact carry history)
+  std::vector<uint32_t> pi, pj;
+  std::vector<Vec3> px;
+  for (size_t i = 0; i + 1 < nb_start_.size(); ++i)
+    for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k)
+      if (nb_touch_[k] || !(nb_xi_[k] == Vec3{})) {
+        pi.push_back(static_cast<uint32_t>(i));
+        pj.push_back(nb_j_[k]);
+        px.push_back(nb_xi_[k]);
+      }
+  putv(o, pi); putv(o, pj); putv(o, px);
+  put<uint64_t>(o, walls_.size());
+  for (const auto& w : walls_) {
+    putv(o, w.wear.archard_m3); putv(o, w.wear.cutting_j); putv(o, w.wear.deformation_j);
+    putv(o, w.wear.impulse_n_ns); putv(o, w.wear.impulse_t_ns); putv(o, w.wear.contacts);
+  }
+  putv(o, sensor_fixed_);
+  putv(o, sensor_count_);
+}
+
+void System::load(std::istream& in) {
+  uint64_t magic = 0;
+  get(in, magic);
+  if (magic != kMagic) throw InputError("checkpoint: not a bionicwear DEM checkpoint (bad magic)");
+  get(in, time_);
+  get(in, step_);
+  get(in, next_id_);
+  get(in, skin_);
+  get(in, forces_valid_);
+  uint64_t rn = 0;
+  get(in, rn);
+  std::string rstr(rn, '\0');
+  in.read(rstr.data(), static_cast<std::streamsize>(rn));
+  std::istringstream rs(rstr);
+  rs >> rng_;
+  getv(in, x_); getv(in, v_); getv(in, w_); getv(in, f_); getv(in, t_); getv(in, bf_);
+  getv(in, r_); getv(in, m_); getv(in, inv_m_); getv(in, inv_i_); getv(in, mat_); getv(in, id_); getv(in, flags_);
+  getv(in, slots_); getv(in, ns_);
+  std::vector<uint32_t> pi, pj;
+  std::vector<Vec3> px;
+  getv(in, pi); getv(in, pj); getv(in, px);
+  uint64_t nw = 0;
+  get(in, nw);
+  if (nw != walls_.size()) throw InputError(fmt::format("checkpoint: has {} walls, scenario {}", nw, walls_.size()));
+  for (auto& w : walls_) {
+    getv(in, w.wear.archard_m3); getv(in, w.wear.cutting_j); getv(in, w.wear.deformation_j);
+    getv(in, w.wear.impulse_n_ns); getv(in, w.wear.impulse_t_ns); getv(in, w.wear.contacts);
+    if (w.wear.archard_m3.size() != w.num_triangles())
+      throw InputError("checkpoint: wall '" + w.name() + "' triangle count differs from the scenario");
+  }
+  getv(in, sensor_fixed_);
+  getv(in, sensor_count_);
+  const size_t n = x_.size();
+  x0_ = x_;
+  flag_.assign(n, 0);
+  // Saved history becomes the "old list" imported by the next rebuild.
+  nb_start_.assign(n + 1, 0);
+  for (uint32_t i : pi) ++nb_start_[i + 1];
+  for (size_t i = 0; i < n; ++i) nb_start_[i + 1] += nb_start_[i];
+  nb_j_ = pj;
+  nb_xi_ = px;
+  nb_touch_.assign(pj.size(), 1);
+  for (auto& w : walls_) w.set_time(time_);
+  need_rebuild_ = true;
+  // Rebuild now so that the pair results exist; forces were saved.
+  rebuild();
+  // Pair touch flags must reflect contacts so stale pairs get cleared.
+  std::fill(nb_touch_.begin(), nb_touch_.end(), 1);
+}
+
+size_t System::memory_bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
+         b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
+         b(rev_k_) + b(nb_xi_) + b(pf_) + b(ti_) + b(tj_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
+         b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(flag_);
+}
+
+}  // namespace bionicwear::dem

@@ -1,0 +1,198 @@
+#pragma once
+// System: the DEM state and its time stepping.
+//
+//  * particles in structure-of-arrays form (one std::vector per quantity);
+//  * velocity Verlet for translation and rotation (spheres, I = 2/5 m r^2);
+//  * particle-particle contacts from a half Verlet list (cell list, skin)
+//    with the tangential history stored beside the list entries; forces
+//    are computed per pair, then gathered per particle in a fixed order
+//    (own pairs, then reverse pairs, ascending index), so results do not
+//    depend on the thread count or on when the list is rebuilt;
+//  * particle-triangle contacts with one physical contact per smooth or
+//    convex surface (see docs/dem.md, "Wall contacts"), wear booked to the
+//    touched triangles in particle order;
+//  * blow-up detection that throws SimulationError naming particle, time
+//    and likely cause.
+#include <cstdint>
+#include <iosfwd>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dem/contact/material.hpp"
+#include "dem/contact/registry.hpp"
+#include "dem/core/vec3.hpp"
+#include "dem/walls/wall.hpp"
+
+namespace bionicwear::dem {
+
+/// Per-particle flags.
+enum ParticleFlag : uint8_t {
+  kNoRotation = 1,  ///< angular velocity kept at zero (pin-on-disk holder)
+  kLockX = 2,       ///< velocity component x kept at zero (kinematic holder)
+  kLockY = 4,
+  kLockZ = 8,
+};
+
+struct ParticleInit {
+  Vec3 position, velocity, omega, body_force;
+  double radius = 0;
+  int material = 0;
+  uint8_t flags = 0;
+};
+
+struct SimParams {
+  Vec3 gravity{0, 0, -9.81};
+  double dt = 1e-6;                  ///< [s]
+  double skin = -1;                  ///< Verlet skin [m]; < 0: 0.4 * max radius
+  ContactModel model;
+  int periodic_axis = -1;            ///< -1 none, 0/1/2 = x/y/z
+  double periodic_lo = 0, periodic_hi = 0;
+  double merge_angle_deg = 10;       ///< wall contacts whose normals differ less are one contact
+  double max_overlap_fraction = 0.5; ///< blow-up: overlap > this * radius
+  double max_speed = 200;            ///< blow-up: |v| above this [m/s]
+};
+
+/// One particle's wall contact kept between steps (tangential history).
+struct WallSlot {
+  Vec3 normal;   ///< lab normal of the contact at the last step
+  Vec3 xi;       ///< tangential spring history [m]
+  uint32_t tri = 0;
+  uint16_t wall = 0;
+};
+constexpr int kMaxWallContacts = 4;
+
+/// A booked wear increment (one triangle's share of one contact-step).
+struct WearRecord {
+  uint32_t tri;
+  uint16_t wall;
+  float share;
+  double archard, ec, ed, in, it, count, fn, ft;
+};
+
+/// Per-step totals over all walls (for time series): sums of the shares.
+struct StepTotals {
+  double fn = 0, ft = 0;  ///< sum of normal / tangential force magnitudes on walls [N]
+  int64_t wall_contacts = 0;
+  int64_t pair_contacts = 0;
+};
+
+class System {
+ public:
+  System(MaterialTable materials, SimParams params);
+
+  // --- setup ---------------------------------------------------------------
+  int add_wall(Wall w);  ///< returns its index
+  /// Adds a particle; returns its index.  Ids are assigned in order.
+  size_t add_particle(const ParticleInit& p);
+  /// Removes the particles whose `remove[k]` is true (stable order).
+  void remove_particles(const std::vector<char>& remove);
+
+  // --- stepping ------------------------------------------------------------
+  /// Advances `n` steps.  Throws SimulationError on blow-up.
+  void run_steps(int64_t n);
+  void step() { run_steps(1); }
+
+  // --- state ---------------------------------------------------------------
+  size_t size() const { return r_.size(); }
+  double time() const { return time_; }
+  int64_t step_count() const { return step_; }
+  const SimParams& params() const { return params_; }
+  SimParams& mutable_params() { return params_; }
+  const MaterialTable& materials() const { return mats_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+
+  const Vec3& position(size_t i) const { return x_[i]; }
+  const Vec3& velocity(size_t i) const { return v_[i]; }
+  const Vec3& omega(size_t i) const { return w_[i]; }
+  const Vec3& force(size_t i) const { return f_[i]; }
+  double radius(size_t i) const { return r_[i]; }
+  double mass(size_t i) const { return m_[i]; }
+  int material(size_t i) const { return mat_[i]; }
+  uint64_t id(size_t i) const { return id_[i]; }
+  void set_velocity(size_t i, const Vec3& v) { v_[i] = v; }
+  void set_position(size_t i, const Vec3& x) { x_[i] = x; force_rebuild(); }
+  void set_body_force(size_t i, const Vec3& f) { bf_[i] = f; }
+  void set_omega(size_t i, const Vec3& w) { w_[i] = w; }
+  /// Force, on the walls, of particle i's wall contacts at the last step.
+  const StepTotals& last_totals() const { return totals_; }
+  /// Number of wall contacts of particle i at the last step.
+  int wall_contacts(size_t i) const { return ns_[i]; }
+  double max_radius() const;
+  double kinetic_energy() const;  ///< translational + rotational [J]
+
+  /// Forces a neighbour-list rebuild before the next force evaluation.
+  void force_rebuild() { need_rebuild_ = true; }
+  /// Neighbour list (half list, i<j) for tests: pairs within r_i + r_j + skin.
+  std::vector<std::pair<uint32_t, uint32_t>> neighbor_pairs();
+  int64_t rebuild_count() const { return rebuilds_; }
+  /// Particle-particle pairs in the current list (for bench statistics).
+  size_t neighbor_count() const { return nb_j_.size(); }
+
+  // --- sensors: planes counting mass crossing along their normal ---------
+  int add_plane_sensor(const Vec3& point, const Vec3& normal);
+  /// Total mass [kg] that crossed the plane in + normal direction minus
+  /// the mass that crossed back.
+  double sensor_mass(int k) const { return static_cast<double>(sensor_fixed_[static_cast<size_t>(k)]) * 1e-15; }
+  int64_t sensor_count(int k) const { return sensor_count_[static_cast<size_t>(k)]; }
+
+  // --- checkpoint ----------------------------------------------------------
+  void save(std::ostream& out) const;
+  void load(std::istream& in);  ///< on a system built with the same walls/materials
+
+  /// Memory used by particle and contact storage, bytes.
+  size_t memory_bytes() const;
+
+  std::mt19937_64& rng() { return rng_; }
+
+ private:
+  void rebuild();
+  void compute_forces();
+  void half_kick();
+  void check_blowup();
+  void wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals& tot, Vec3& F, Vec3& T);
+  Vec3 min_image(Vec3 d) const;
+
+  MaterialTable mats_;
+  SimParams params_;
+  std::vector<Wall> walls_;
+  double time_ = 0;
+  int64_t step_ = 0;
+  uint64_t next_id_ = 0;
+  bool need_rebuild_ = true;
+  bool forces_valid_ = false;
+  int64_t rebuilds_ = 0;
+  double skin_ = 0;
+  double wall_travel_ = 0;  ///< bound of wall displacement since the last rebuild
+
+  // particles (SoA)
+  std::vector<Vec3> x_, v_, w_, f_, t_, x0_, bf_;
+  std::vector<double> r_, m_, inv_m_, inv_i_;
+  std::vector<int> mat_;
+  std::vector<uint64_t> id_;
+  std::vector<uint8_t> flags_;
+  // wall contact slots, kMaxWallContacts per particle
+  std::vector<WallSlot> slots_;
+  std::vector<uint8_t> ns_;
+  // neighbour list (CSR, half), history and per-pair results
+  std::vector<uint32_t> nb_start_, nb_j_, rev_start_, rev_k_;
+  std::vector<Vec3> nb_xi_, pf_, ti_, tj_;
+  std::vector<uint8_t> nb_touch_;
+  // wall candidate list (CSR)
+  std::vector<uint32_t> wc_start_, wc_tri_;
+  std::vector<uint16_t> wc_wall_;
+  // cell list scratch
+  std::vector<uint32_t> cell_start_, cell_items_, cell_of_;
+  // per-thread wear records
+  std::vector<std::vector<WearRecord>> thread_rec_;
+  StepTotals totals_;
+  // sensors
+  std::vector<Vec3> sensor_p_, sensor_n_;
+  std::vector<int64_t> sensor_fixed_, sensor_count_;
+  // blow-up report
+  std::vector<char> flag_;
+  std::mt19937_64 rng_{12345};
+};
+
+}  // namespace bionicwear::dem

@@ -1,0 +1,44 @@
+#pragma once
+// Vec3: a plain 3-vector of doubles (metres, m/s, N, ...).  Header-only,
+// trivially copyable so particle arrays can be dumped to checkpoints.
+#include <cmath>
+
+namespace bionicwear::dem {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  constexpr Vec3() = default;
+  constexpr Vec3(double a, double b, double c) : x(a), y(b), z(c) {}
+  constexpr double operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
+  double& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
+  constexpr Vec3 operator+(const Vec3& o) const { return {x + o.x, y + o.y, z + o.z}; }
+  constexpr Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
+  constexpr Vec3 operator-() const { return {-x, -y, -z}; }
+  constexpr Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
+  constexpr Vec3 operator/(double s) const { return {x / s, y / s, z / s}; }
+  Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
+  Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr bool operator==(const Vec3& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+
+constexpr Vec3 operator*(double s, const Vec3& v) { return v * s; }
+constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+constexpr double norm2(const Vec3& a) { return dot(a, a); }
+inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline Vec3 normalized(const Vec3& a) {
+  const double n = norm(a);
+  return n > 0 ? a / n : Vec3{};
+}
+inline bool finite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+
+/// Rotates `v` about the unit axis `k` by `angle` radians (Rodrigues).
+inline Vec3 rotate(const Vec3& v, const Vec3& k, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return v * c + cross(k, v) * s + k * (dot(k, v) * (1 - c));
+}
+
+}  // namespace bionicwear::dem

@@ -1,1 +1,0 @@
-// dem: see the headers in this folder.
