@@ -104,3 +104,21 @@ TEST(RobertsChute, RejectsBadInput) {
     EXPECT_NE(std::string(e.what()).find("v0 = 5.34"), std::string::npos) << e.what();
   }
 }
+
+TEST(RobertsChute, PrintedEquation246IsTheIntegralOfPrinted242) {
+  // Eq. 2.46 literally, from theta = 0 with v(0) = v0.
+  const double R = 2.0, mu = 0.47, g = 9.81, v0 = 3.0, tm = rad(60.0), kappa = 0.414, H = 1.38e9, q = 27.78;
+  const double d = 4 * mu * mu + 1;
+  const double eq246 = kappa * q / H *
+                       (6 * R * g * mu * std::sin(tm) / d + 4 * R * g * mu * mu * (std::cos(tm) - 1) / d -
+                        2 * R * g * (std::cos(tm) - 1) / d + (6 * R * g / d - v0 * v0 / mu) * (std::exp(-tm * mu) - 1) -
+                        R * g * (std::cos(tm) - 1));
+  const double printed = ana::evaluate_output(
+      "curved-chute-wear", {{"v0", v0}, {"theta_m_deg", 60.0}, {"kappa1", kappa}, {"H_e", H}},
+      "wear_rate_printed_eq_2_46_m3_s");
+  EXPECT_NEAR(printed, eq246, 1e-12 * std::fabs(eq246));
+  // ... and differs from the solution of the flow equation.
+  const double solved = ana::evaluate_output(
+      "curved-chute-wear", {{"v0", v0}, {"theta_m_deg", 60.0}, {"kappa1", kappa}, {"H_e", H}}, "wear_rate_m3_s");
+  EXPECT_GT(std::fabs(solved - eq246), 1e-3 * std::fabs(eq246));
+}
