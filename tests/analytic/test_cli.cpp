@@ -132,6 +132,14 @@ TEST(AnalyticCli, BadInputExitsTwoWithKeyValueRule) {
   expect_error("roberts-chute theta_end_deg=95", "theta_end_deg = 95: must lie in [0, 90]");
   expect_error("roberts-chute theta_end_deg=30", "theta_end_deg = 30: must be > theta_start_deg");
   expect_error("roberts-chute mu_e=3", "v^2 of Eq. 6.2 turns negative");
+  expect_error("roberts-chute theta_start_deg=20", "theta_start_deg = 20: must be >= theta0_deg (28.36)");
+  expect_error("impact-chute-trajectory x0=0", "x0 = 0: the stream is still rising");
+  expect_error("impact-chute-trajectory e=1.01", "e = 1.01: must lie in (0, 1]");
+  expect_error("sphere-indentation reading=4", "reading = 4: must lie in {1, 2, 3}");
+  expect_error("brittle-sliding exponent_set=1.5", "exponent_set = 1.5");
+  expect_error("flash-temperature v_s=0.5", "disk Peclet number");
+  expect_error("neilson-gilchrist k0=0.5 eps_c=1e9 eps_d=1e9", "k0 = 0.5");
+  expect_error("pin-on-disk r_p=-1", "r_p = -1: must lie in (0, inf)");
   expect_error("roberts-chute R1", "R1");  // token without '='
   expect_error("roberts-chute R1=1 R1=2", "R1");  // given twice
   expect_error("hertz-impact e=1.5", "e = 1.5: must lie in (0, 1]");
