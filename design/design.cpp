@@ -25,7 +25,7 @@ class Reader {
 
   double number(const std::string& key, double current, double scale = 1.0) {
     used_.insert(key);
-    if (!has(key)) return current;
+    if (!has(key)) return current * scale;
     const toml::node& n = *t_->get(key);
     auto v = n.value<double>();
     if (!n.is_number() || !v)

@@ -83,10 +83,12 @@ double Bump::footprint_area() const {
 void Bump::bounds(double& s_lo, double& s_hi, double& w_lo, double& w_hi) const {
   const double ca = std::abs(std::cos(angle_rad)), sa = std::abs(std::sin(angle_rad));
   double es, ew;
-  if (shape == Shape::ridge) {
-    const double ext_v = b + (capped ? a : 0.0);
-    es = a * ca + ext_v * sa;
-    ew = a * sa + ext_v * ca;
+  if (shape == Shape::ridge && capped) {  // segment of half-length b along v, dilated by a
+    es = b * sa + a;
+    ew = b * ca + a;
+  } else if (shape == Shape::ridge) {  // rectangle 2a x 2b
+    es = a * ca + b * sa;
+    ew = a * sa + b * ca;
   } else {
     es = std::hypot(a * ca, b * sa);
     ew = std::hypot(a * sa, b * ca);
@@ -168,7 +170,9 @@ void validate(const TextureParams& p) {
       // Rotated convex: extents along s and w.
       const double ar = q.angle_deg * kPi / 180, ca = std::abs(std::cos(ar)), sa = std::abs(std::sin(ar));
       const double es = std::hypot(q.a0_m * ca, q.b0_m * sa), ew = std::hypot(q.a0_m * sa, q.b0_m * ca);
-      require(q.c0_m >= 2 * es || (q.staggered && q.d0_m >= 4 * ew), "c0", mm(q.c0_m),
+      // Adjacent rows are clear of each other along s (c0 >= 2 es) or, when
+      // staggered, across (d0/2 >= 2 ew) with every second row clear along s.
+      require(q.c0_m >= 2 * es || (q.staggered && q.d0_m >= 4 * ew && 2 * q.c0_m >= 2 * es), "c0", mm(q.c0_m),
               fmt::format("rule c0 >= convex length along the flow ({}) or convexes overlap (allow_overlap = true "
                           "to permit)",
                           mm(2 * es)));
@@ -228,6 +232,12 @@ long Texture::bump_near(double s, double w, double margin) const {
         if (bumps_[i].near(s, w, margin)) return static_cast<long>(i);
     }
   return -1;
+}
+
+const std::vector<std::size_t>& Texture::candidates(double s, double w) const {
+  static const std::vector<std::size_t> none;
+  auto it = grid_.find(key(static_cast<long>(std::floor(s / cell_)), static_cast<long>(std::floor(w / cell_))));
+  return it == grid_.end() ? none : it->second;
 }
 
 std::vector<std::size_t> Texture::bumps_in(double s_lo, double s_hi, double w_lo, double w_hi) const {
@@ -295,8 +305,7 @@ void check_overlaps(const std::vector<Bump>& bumps) {
       }
       double s, w;
       b.global(u * 0.999, v * 0.999, s, w);
-      auto near = t.bumps_in(s, s, w, w);
-      for (std::size_t j : near)
+      for (std::size_t j : t.candidates(s, w))
         if (j != i && bumps[j].near(s, w, 0.0))
           throw InputError(fmt::format(
               "texture: bumps {} (s = {}, w = {}) and {} (s = {}, w = {}) overlap: rule bumps must not overlap "

@@ -127,6 +127,8 @@ class Texture {
   long bump_near(double s, double w, double margin) const;
   /// Indices of bumps whose bounds intersect [s_lo, s_hi] x [w_lo, w_hi].
   std::vector<std::size_t> bumps_in(double s_lo, double s_hi, double w_lo, double w_hi) const;
+  /// Indices of the bumps whose bounds may contain (s, w) (grid cell), possibly empty.
+  const std::vector<std::size_t>& candidates(double s, double w) const;
   TextureStats stats() const;
 
  private:

@@ -1,0 +1,20 @@
+#pragma once
+// Plots through gnuplot (Debian's gnuplot-nox): write the data files, then
+// a script, then run it in the output folder.  A missing gnuplot is not an
+// error: plots are skipped with a warning.
+#include <filesystem>
+#include <string>
+
+namespace bionicwear {
+
+/// Path of the gnuplot executable ($GNUPLOT or /usr/bin/gnuplot); empty if
+/// absent.
+std::string gnuplot_executable();
+
+/// Writes `script` to dir/name (atomically) and runs gnuplot on it with
+/// `dir` as working folder.  Returns false (and sets *warning) when gnuplot
+/// is missing or fails.
+bool run_gnuplot_script(const std::filesystem::path& dir, const std::string& name, const std::string& script,
+                        std::string* warning = nullptr);
+
+}  // namespace bionicwear
