@@ -202,73 +202,78 @@ std::vector<Record> Farm::run(const std::vector<Task>& tasks,
   long local_task = -1;
   std::size_t outstanding = 0;
 
-  while (!queue.empty() || outstanding > 0) {
-    // hand out to idle workers
-    if (mpi)
-      for (int r = 1; r < ranks_ && !queue.empty(); ++r)
-        if (busy[static_cast<std::size_t>(r)] < 0) {
-          const std::size_t i = queue.front();
-          queue.pop_front();
-          nlohmann::json msg{{"id", i}, {"task", task_to_json(tasks[i])}};
-          send_string(msg.dump(), r, kTagTask);
-          busy[static_cast<std::size_t>(r)] = static_cast<long>(i);
-          ++outstanding;
-        }
-    if (local_task < 0 && !queue.empty() && (opt_.local_slot || !mpi)) {
+  if (!mpi) {
+    // In-process: evaluate right here, no thread.
+    while (!queue.empty()) {
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      const auto tw = Clock::now();
+      Evaluation e = evaluate_task(ev_, tasks[i]);
+      waiting += seconds_since(tw);
+      finish(i, std::move(e), 0);
+    }
+  }
+
+  // Hands queued tasks to every idle slot (worker ranks, then rank 0's own
+  // helper thread).  Called before results are recorded, so the fsync of
+  // the history never delays a worker's next task.
+  auto dispatch = [&] {
+    for (int r = 1; r < ranks_ && !queue.empty(); ++r)
+      if (busy[static_cast<std::size_t>(r)] < 0) {
+        const std::size_t i = queue.front();
+        queue.pop_front();
+        nlohmann::json msg{{"id", i}, {"task", task_to_json(tasks[i])}};
+        send_string(msg.dump(), r, kTagTask);
+        busy[static_cast<std::size_t>(r)] = static_cast<long>(i);
+        ++outstanding;
+      }
+    if (local_task < 0 && !queue.empty() && opt_.local_slot) {
       const std::size_t i = queue.front();
       queue.pop_front();
       local_task = static_cast<long>(i);
       ++outstanding;
-      if (!mpi) {
-        // In-process: evaluate right here, no thread.
-        const auto tw = Clock::now();
-        Evaluation e = evaluate_task(ev_, tasks[i]);
-        waiting += seconds_since(tw);
-        local_task = -1;
-        --outstanding;
-        finish(i, std::move(e), 0);
-        continue;
-      }
       const Task* tp = &tasks[i];
       local = std::async(std::launch::async, [this, tp] { return evaluate_task(ev_, *tp); });
     }
-    // wait for a completion
+  };
+
+  struct Done {
+    std::size_t i;
+    Evaluation e;
+    int rank;
+  };
+  while (mpi && (!queue.empty() || outstanding > 0)) {
+    dispatch();
+    // Wait for at least one completion, collect every ready one.
+    std::vector<Done> done;
     const auto tw = Clock::now();
-    bool progressed = false;
-    while (!progressed) {
+    while (done.empty() && outstanding > 0) {
       if (local_task >= 0 && local.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-        waiting += seconds_since(tw);
-        const auto i = static_cast<std::size_t>(local_task);
+        done.push_back({static_cast<std::size_t>(local_task), local.get(), 0});
         local_task = -1;
         --outstanding;
-        finish(i, local.get(), 0);
-        progressed = true;
-        break;
       }
-      if (mpi) {
+      for (;;) {
         int flag = 0;
         MPI_Status st;
-        if (local_task >= 0) {
+        if (local_task >= 0 || !done.empty()) {
           MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
         } else if (outstanding > 0) {
           MPI_Probe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &st);  // nothing local: block
           flag = 1;
         }
-        if (flag) {
-          waiting += seconds_since(tw);
-          const std::string s = recv_string(st.MPI_SOURCE, kTagResult, nullptr);
-          const nlohmann::json j = nlohmann::json::parse(s);
-          const auto i = j.at("id").get<std::size_t>();
-          busy[static_cast<std::size_t>(st.MPI_SOURCE)] = -1;
-          --outstanding;
-          finish(i, evaluation_from_json(j.at("eval")), st.MPI_SOURCE);
-          progressed = true;
-          break;
-        }
+        if (!flag) break;
+        const std::string msg = recv_string(st.MPI_SOURCE, kTagResult, nullptr);
+        const nlohmann::json j = nlohmann::json::parse(msg);
+        done.push_back({j.at("id").get<std::size_t>(), evaluation_from_json(j.at("eval")), st.MPI_SOURCE});
+        busy[static_cast<std::size_t>(st.MPI_SOURCE)] = -1;
+        --outstanding;
       }
-      if (outstanding == 0) break;
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      if (done.empty()) std::this_thread::sleep_for(std::chrono::microseconds(100));
     }
+    waiting += seconds_since(tw);
+    dispatch();  // refill freed slots first ...
+    for (auto& d : done) finish(d.i, std::move(d.e), d.rank);  // ... then record (fsync)
   }
   for (auto [i, first] : dup) {
     out[i] = out[first];

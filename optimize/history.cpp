@@ -116,9 +116,56 @@ const Record* History::find(const std::string& key) const {
 
 void History::append(Record r) {
   r.index = static_cast<std::int64_t>(records_.size());
-  if (!file_.empty()) append_line_durable(file_, to_json(r).dump());
+  if (!file_.empty()) {
+    std::string line = to_json(r).dump();
+    std::lock_guard lock(m_);
+    if (write_error_) std::rethrow_exception(write_error_);
+    if (!writer_.joinable()) writer_ = std::thread([this] { writer_loop(); });
+    pending_.push_back(std::move(line));
+    cv_.notify_all();
+  }
   by_key_[r.task.key] = records_.size();
   records_.push_back(std::move(r));
+}
+
+void History::writer_loop() {
+  std::unique_lock lock(m_);
+  for (;;) {
+    cv_.wait(lock, [&] { return quit_ || !pending_.empty(); });
+    if (pending_.empty() && quit_) return;
+    std::string line = std::move(pending_.front());
+    pending_.pop_front();
+    writing_ = true;
+    lock.unlock();
+    try {
+      append_line_durable(file_, line);
+    } catch (...) {
+      lock.lock();
+      write_error_ = std::current_exception();
+      writing_ = false;
+      cv_.notify_all();
+      continue;
+    }
+    lock.lock();
+    writing_ = false;
+    cv_.notify_all();
+  }
+}
+
+void History::flush() {
+  std::unique_lock lock(m_);
+  cv_.wait(lock, [&] { return pending_.empty() && !writing_; });
+  if (write_error_) std::rethrow_exception(write_error_);
+}
+
+History::~History() {
+  {
+    std::unique_lock lock(m_);
+    cv_.wait(lock, [&] { return pending_.empty() && !writing_; });
+    quit_ = true;
+    cv_.notify_all();
+  }
+  if (writer_.joinable()) writer_.join();
 }
 
 }  // namespace bionicwear::opt

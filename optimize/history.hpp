@@ -6,8 +6,13 @@
 // reads every finished evaluation back and repeats none of them.  The
 // cache key is (evaluator key = objective + fidelity + options + version,
 // snapped design point, seed, replicate); the baseline has its own keys.
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <exception>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -48,10 +53,16 @@ class History {
   /// line (run killed mid-write) is cut off the file and counted in
   /// repaired_lines(); a corrupt line elsewhere is an error.
   explicit History(std::filesystem::path file = {});
+  ~History();  ///< flush()es
+  History(const History&) = delete;
+  History& operator=(const History&) = delete;
   /// Finished evaluation for `key`, or nullptr.
   const Record* find(const std::string& key) const;
-  /// Appends (durably when backed by a file) and caches.
+  /// Caches at once and appends the line durably (append_line_durable,
+  /// fsync) on a writer thread, so the fsync overlaps the next evaluation.
   void append(Record r);
+  /// Waits until every appended line is on disk; rethrows a write error.
+  void flush();
   const std::vector<Record>& records() const { return records_; }
   int repaired_lines() const { return repaired_; }
   std::size_t loaded() const { return loaded_; }
@@ -63,6 +74,14 @@ class History {
   std::unordered_map<std::string, std::size_t> by_key_;
   int repaired_ = 0;
   std::size_t loaded_ = 0;
+  // writer thread
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::deque<std::string> pending_;
+  bool writing_ = false, quit_ = false;
+  std::exception_ptr write_error_;
+  std::thread writer_;
+  void writer_loop();
 };
 
 }  // namespace bionicwear::opt

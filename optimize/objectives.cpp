@@ -153,6 +153,7 @@ struct AnalyticOptions {
   double throughput0 = 1.0, baseline_throughput = 1.0, baseline_objective = NAN;
   double noise = 0.0, noise_common = 0.5, throughput_noise = 0.0;
   double duration_s = 0.0;
+  double baseline_duration_s = -1;  ///< < 0: same as duration_s
   bool spin = false;
   std::map<std::string, double> fail_above;
 };
@@ -196,9 +197,9 @@ class AnalyticEvaluator final : public Evaluator {
     return sigma * (std::sqrt(o_.noise_common) * zc + std::sqrt(1 - o_.noise_common) * zp);
   }
 
-  void burn() const {
-    if (o_.duration_s <= 0) return;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(o_.duration_s);
+  void burn(double duration_s) const {
+    if (duration_s <= 0) return;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
     if (o_.spin) {
       volatile double sink = 0;
       while (std::chrono::steady_clock::now() < until) sink = sink + 1.0;
@@ -220,7 +221,7 @@ class AnalyticEvaluator final : public Evaluator {
     }
     for (const auto& [v, lim] : o_.fail_above)
       if (c.x.at(v) > lim) throw std::runtime_error(fmt::format("simulated failure: {} = {} > {}", v, c.x.at(v), lim));
-    burn();
+    burn(o_.duration_s);
     Evaluation e;
     e.objective = f(x) + noise_at(seed, h, o_.noise, 0xA);
     e.objective_std = o_.noise;
@@ -233,7 +234,7 @@ class AnalyticEvaluator final : public Evaluator {
   }
 
   Evaluation evaluate_baseline(std::uint64_t seed, int /*replicate*/) override {
-    burn();
+    burn(o_.baseline_duration_s < 0 ? o_.duration_s : o_.baseline_duration_s);
     Evaluation e;
     e.objective = o_.baseline_objective + noise_at(seed, 0xBA5E, o_.noise, 0xA);
     e.objective_std = o_.noise;
@@ -298,6 +299,7 @@ EvaluatorFactory analytic_factory(AnalyticOptions defaults, bool constrained_def
     require(o.throughput_noise >= 0, k.path("throughput_noise"), o.throughput_noise, "must be >= 0");
     o.duration_s = k.number("duration_s", o.duration_s);
     require(o.duration_s >= 0 && o.duration_s <= 3600, k.path("duration_s"), o.duration_s, "must be in [0, 3600] s");
+    o.baseline_duration_s = k.number("baseline_duration_s", o.baseline_duration_s);
     o.spin = k.boolean("spin", o.spin);
     if (const toml::node* fa = k.get("fail_above")) {
       const toml::table* t = fa->as_table();

@@ -602,6 +602,7 @@ RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi
   else
     d.run_sweep();
   farm.stop();
+  hist.flush();
   res.stats = farm.stats();
   res.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!opt.out_dir.empty()) write_outputs(s, res, hist, *ev, opt);
