@@ -122,3 +122,18 @@ TEST(RobertsChute, PrintedEquation246IsTheIntegralOfPrinted242) {
       "curved-chute-wear", {{"v0", v0}, {"theta_m_deg", 60.0}, {"kappa1", kappa}, {"H_e", H}}, "wear_rate_m3_s");
   EXPECT_GT(std::fabs(solved - eq246), 1e-3 * std::fabs(eq246));
 }
+
+TEST(RobertsChute, FeedVelocityAndEquivalentFriction) {
+  // S3 feed: 0.2 m/s horizontal, 5.33 m/s vertical at first contact (Table 6.8);
+  // Eq. 2.44-2.45 (physics reading) with the horizontal distance that gives
+  // v_y0 = 5.33 m/s returns v0 = 5.334 m/s, the thesis's 5.34 m/s to 0.2 %.
+  const double d = 5.33 * 0.2 / 9.81;
+  const auto f = ana::chute_feed_velocity(0.2, d, 9.81);
+  EXPECT_NEAR(f.vy0_m_s, 5.33, 1e-12);
+  EXPECT_NEAR(f.v0_m_s, std::hypot(0.2, 5.33), 1e-12);
+  EXPECT_NEAR(f.v0_m_s, 5.34, 0.002 * 5.34);
+  // Eq. 2.43.
+  EXPECT_NEAR(ana::equivalent_friction(0.4, 0.5, 0.105, 0.3), 0.47, 1e-12);
+  EXPECT_THROW(ana::equivalent_friction(0.4, 1.5, 0.1, 0.3), InputError);
+  EXPECT_THROW(ana::chute_feed_velocity(0.0, d, 9.81), InputError);
+}
