@@ -335,3 +335,24 @@ TEST(Cli, MeshWritesClosedStlAndRejectsBadDesigns) {
     EXPECT_FALSE(std::filesystem::exists(dir / "bad.stl"));
   }
 }
+
+TEST(Cli, FormatsPreviewAndJson) {
+  const auto dir = std::filesystem::temp_directory_path() / ("bw_cli_fmt_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "plate.toml") << "[chute]\nkind = \"plate\"\n[texture]\nmodel = \"erosive\"\n[mesh]\nmax_edge_mm = 2\n";
+  const std::string base = std::string(BIONICWEAR_CLI) + " mesh " + (dir / "plate.toml").string();
+  auto run = [&](const std::string& args) { return std::system((base + " " + args + " > /dev/null 2>&1").c_str()); };
+  ASSERT_EQ(run("-o " + (dir / "a.stl").string() + " --format stl-ascii --preview " + (dir / "p.png").string()), 0);
+  auto a = read_stl(dir / "a.stl");
+  EXPECT_EQ(edge_stats(a).boundary_edges, 0u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "p.png"));
+  ASSERT_EQ(run("-o " + (dir / "w.obj").string() + " --wall-only --coarse"), 0);
+  ASSERT_EQ(run("-o " + (dir / "w.vtp").string() + " --wall-only --max-edge 1"), 0);
+  EXPECT_GT(std::filesystem::file_size(dir / "w.vtp"), 1000u);
+  EXPECT_NE(run("-o " + (dir / "x.stl").string() + " --format ply"), 0);
+  const std::string json = (dir / "s.json").string();
+  ASSERT_EQ(std::system((base + " -o " + (dir / "b.stl").string() + " --json > " + json).c_str()), 0);
+  std::ifstream jf(json);
+  std::string text((std::istreambuf_iterator<char>(jf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"self_intersection_free\": true"), std::string::npos) << text;
+}
