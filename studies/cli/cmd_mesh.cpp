@@ -1,6 +1,6 @@
 // `bionicwear mesh DESIGN.toml -o OUT [--wall-only] [--max-edge MM]
 //   [--chord-error MM] [--coarse] [--slice-width MM] [--texture-only]
-//   [--format stl|stl-ascii|obj|vtp] [--preview OUT.png] [--json]`
+//   [--format stl|stl-ascii|obj|vtp] [--preview OUT.png] [--bumps OUT.csv] [--json]`
 // Default: the closed liner plate (textured bottom + thickness) as binary
 // STL, checked with CGAL before it is written (a broken solid is refused).
 // --wall-only: the DEM wall mesh (bottom + sides, zone tags).
@@ -13,6 +13,7 @@
 
 #include "design/design.hpp"
 #include "design/preview.hpp"
+#include "design/util/atomic_file.hpp"
 #include "design/util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
@@ -24,7 +25,7 @@ namespace bionicwear::cli {
 
 namespace {
 struct MeshArgs {
-  std::string design, out, format, preview;
+  std::string design, out, format, preview, bumps;
   bool wall_only = false, coarse = false, texture_only = false, json = false, no_sides = false;
   double max_edge_mm = 0, chord_error_mm = 0, slice_width_mm = 0;
 };
@@ -70,6 +71,21 @@ void run(const MeshArgs& a) {
   else if (fmt_name == "obj") mesher::write_obj(m, a.out);
   else mesher::write_vtp(a.out, m);
   if (!a.preview.empty()) design::write_height_map_png(design, a.preview);
+  if (!a.bumps.empty()) {
+    std::string csv = "index,shape,s_m,w_m,x_m,y_m,z_m,a_m,b_m,c_m,angle_deg,capped,volume_m3\n";
+    const auto& bl = design.texture.bumps();
+    for (std::size_t i = 0; i < bl.size(); ++i) {
+      const auto& b = bl[i];
+      const auto p = design.surface.point(b.s, b.w);
+      const char* shape = b.shape == design::Bump::Shape::ridge ? "ridge"
+                          : b.shape == design::Bump::Shape::cone ? "cone"
+                                                                 : "ellipsoid";
+      csv += fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{:.9g}\n", i, shape, b.s,
+                         b.w, p[0], p[1], p[2], b.a, b.b, b.c, b.angle_rad * 180 / 3.14159265358979323846,
+                         b.capped ? 1 : 0, b.volume());
+    }
+    write_file_atomic(a.bumps, csv);
+  }
   const auto st = design.texture.stats();
   if (a.json) {
     nlohmann::json j{{"design", design.params.name},
@@ -117,6 +133,7 @@ void add_mesh_command(CLI::App& app) {
   sub->add_flag("--texture-only", args->texture_only, "mesh only the texture region's s range");
   sub->add_option("--format", args->format, "stl | stl-ascii | obj | vtp (default: from the extension)");
   sub->add_option("--preview", args->preview, "also write a shaded height-map PNG of the texture");
+  sub->add_option("--bumps", args->bumps, "also write the bump list as CSV (s, w, 3D centre, semi-axes, volume)");
   sub->add_flag("--json", args->json, "print the summary as JSON");
   sub->callback([args] { run(*args); });
 }

@@ -346,7 +346,13 @@ TEST(Cli, FormatsPreviewAndJson) {
   auto a = read_stl(dir / "a.stl");
   EXPECT_EQ(edge_stats(a).boundary_edges, 0u);
   EXPECT_TRUE(std::filesystem::exists(dir / "p.png"));
-  ASSERT_EQ(run("-o " + (dir / "w.obj").string() + " --wall-only --coarse"), 0);
+  ASSERT_EQ(run("-o " + (dir / "w.obj").string() + " --wall-only --coarse --bumps " + (dir / "b.csv").string()), 0);
+  {
+    std::ifstream csv(dir / "b.csv");
+    int lines = 0;
+    for (std::string l; std::getline(csv, l);) ++lines;
+    EXPECT_GT(lines, 10);
+  }
   ASSERT_EQ(run("-o " + (dir / "w.vtp").string() + " --wall-only --max-edge 1"), 0);
   EXPECT_GT(std::filesystem::file_size(dir / "w.vtp"), 1000u);
   EXPECT_NE(run("-o " + (dir / "x.stl").string() + " --format ply"), 0);
