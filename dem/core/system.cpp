@@ -73,6 +73,17 @@ size_t System::add_particle(const ParticleInit& p) {
   return x_.size() - 1;
 }
 
+void System::reserve(size_t n) {
+  for (auto* v : {&x_, &v_, &w_, &f_, &t_, &x0_, &bf_}) v->reserve(n);
+  for (auto* v : {&r_, &m_, &inv_m_, &inv_i_}) v->reserve(n);
+  mat_.reserve(n);
+  id_.reserve(n);
+  flags_.reserve(n);
+  ns_.reserve(n);
+  flag_.reserve(n);
+  slots_.reserve(n * kMaxWallContacts);
+}
+
 double System::max_radius() const {
   double r = 0;
   for (double q : r_) r = std::max(r, q);
@@ -154,15 +165,82 @@ void System::remove_particles(const std::vector<char>& remove) {
   need_rebuild_ = true;
 }
 
+// Spatial re-sort: particle k of the new order is new2old[k] of the old.
+// The neighbour history is carried over (a pair whose order flips gets its
+// tangential history negated, as it is stored for the lower index).
+void System::permute(const std::vector<uint32_t>& new2old) {
+  const size_t n = size();
+  std::vector<uint32_t> old2new(n);
+  for (size_t k = 0; k < n; ++k) old2new[new2old[k]] = static_cast<uint32_t>(k);
+  auto perm = [&](auto& vec) {
+    auto tmp = vec;
+    for (size_t k = 0; k < n; ++k) vec[k] = tmp[new2old[k]];
+  };
+  perm(x_); perm(v_); perm(w_); perm(f_); perm(t_); perm(x0_); perm(bf_);
+  perm(r_); perm(m_); perm(inv_m_); perm(inv_i_); perm(mat_); perm(id_); perm(flags_);
+  perm(ns_); perm(flag_);
+  {
+    auto tmp = slots_;
+    for (size_t k = 0; k < n; ++k)
+      for (int s = 0; s < kMaxWallContacts; ++s)
+        slots_[k * kMaxWallContacts + s] = tmp[new2old[k] * kMaxWallContacts + s];
+  }
+  if (nb_start_.size() == n + 1) {
+    struct P { uint32_t a, b; Vec3 xi; };
+    std::vector<P> pairs;
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+        if (nb_xi_[k] == Vec3{}) continue;
+        uint32_t a = old2new[i], b = old2new[nb_j_[k]];
+        Vec3 xi = nb_xi_[k];
+        if (a > b) {
+          std::swap(a, b);
+          xi = -xi;
+        }
+        pairs.push_back({a, b, xi});
+      }
+    std::sort(pairs.begin(), pairs.end(), [](const P& p, const P& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; });
+    nb_start_.assign(n + 1, 0);
+    nb_j_.resize(pairs.size());
+    nb_xi_.resize(pairs.size());
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      ++nb_start_[pairs[k].a + 1];
+      nb_j_[k] = pairs[k].b;
+      nb_xi_[k] = pairs[k].xi;
+    }
+    for (size_t i = 0; i < n; ++i) nb_start_[i + 1] += nb_start_[i];
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Neighbour list, wall candidates.
-void System::rebuild() {
+void System::rebuild(bool reorder) {
   const size_t n = size();
   const double rmax = std::max(max_radius(), 1e-12);
   if (skin_ <= 0) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
   if (rebuilds_ == 0)
     for (auto& w : walls_) w.build_bins(2 * rmax + skin_);
   ++rebuilds_;
+  if (reorder && size() > 1) {
+    // Sort by a coarse cell key (cells of 4 max diameters, z-y-x order) so
+    // that neighbours sit close in memory.  Deterministic: depends only on
+    // the positions.
+    Vec3 lo{1e300, 1e300, 1e300};
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], x_[i][k]);
+    const double h = 4 * (2 * rmax + skin_);
+    std::vector<std::pair<uint64_t, uint32_t>> key(n);
+    for (size_t i = 0; i < n; ++i) {
+      const uint64_t cx = static_cast<uint64_t>((x_[i].x - lo.x) / h), cy = static_cast<uint64_t>((x_[i].y - lo.y) / h),
+                     cz = static_cast<uint64_t>((x_[i].z - lo.z) / h);
+      key[i] = {(std::min<uint64_t>(cz, 0x1fffff) << 42) | (std::min<uint64_t>(cy, 0x1fffff) << 21) | std::min<uint64_t>(cx, 0x1fffff),
+                static_cast<uint32_t>(i)};
+    }
+    std::sort(key.begin(), key.end());
+    std::vector<uint32_t> new2old(n);
+    for (size_t k = 0; k < n; ++k) new2old[k] = key[k].second;
+    permute(new2old);
+  }
 
   std::vector<uint32_t> old_start, old_j;
   std::vector<Vec3> old_xi;
@@ -403,9 +481,10 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     bool drop = false;
     for (int a = 0; a < na && !drop; ++a) {
       const Candidate& A = cand[acc[a]];
-      if (A.wall != C.wall) continue;
-      if (dot(A.normal, C.normal) > cos_merge) drop = true;  // same physical contact
-      else if (C.feature != Feature::Face) {
+      // walls may move differently: compare in the lab frame
+      const Vec3 na = walls_[A.wall].dir_to_lab(A.normal), nc2 = walls_[C.wall].dir_to_lab(C.normal);
+      if (dot(na, nc2) > cos_merge) drop = true;  // same physical contact
+      else if (C.feature != Feature::Face && A.wall == C.wall) {
         const Wall& W = walls_[C.wall];
         const ClosestPoint on = closest_point_on_triangle(C.point, W.v0(A.tri), W.v1(A.tri), W.v2(A.tri));
         if (norm2(on.point - C.point) < tol * tol) drop = true;  // lies on an accepted triangle
@@ -500,16 +579,26 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     const double fnp = P.fn > 0 ? P.fn : 0.0;
     const double ftm = norm(P.ft);
     uint32_t book[kMaxCand];
+    uint16_t bookw[kMaxCand];
     int nb = 0;
-    book[nb++] = A.tri;
-    if (A.feature != Feature::Face)
+    book[nb] = A.tri;
+    bookw[nb++] = A.wall;
+    if (A.feature != Feature::Face) {
+      const Vec3 pa = W.to_lab(A.point);
       for (int c = 0; c < nc; ++c) {
         const Candidate& C = cand[c];
-        if (C.accepted || C.wall != A.wall || norm2(C.point - A.point) >= tol * tol) continue;
+        if (C.accepted || C.feature == Feature::Face) continue;
+        if (C.wall == A.wall ? norm2(C.point - A.point) >= tol * tol
+                             : norm2(walls_[C.wall].to_lab(C.point) - pa) >= tol * tol)
+          continue;
         bool dup = false;
-        for (int q2 = 0; q2 < nb; ++q2) dup |= book[q2] == C.tri;
-        if (!dup) book[nb++] = C.tri;
+        for (int q2 = 0; q2 < nb; ++q2) dup |= (book[q2] == C.tri && bookw[q2] == C.wall);
+        if (!dup) {
+          book[nb] = C.tri;
+          bookw[nb++] = C.wall;
+        }
       }
+    }
     const double share = 1.0 / nb;
     const double alpha = mats_[W.material()].archard_alpha_m2_n;
     WearRecord R;
@@ -525,6 +614,7 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     R.ft = ftm * share;
     for (int q2 = 0; q2 < nb; ++q2) {
       R.tri = book[q2];
+      R.wall = bookw[q2];
       rec.push_back(R);
     }
     tot.fn += P.fn;
@@ -727,7 +817,8 @@ void System::run_steps(int64_t nsteps) {
     }
     if (wall_moving) wall_travel_ += wall_speed * dt;
     if (bad) check_blowup();
-    if (need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild();
+    const bool reorder = params_.reorder_every > 0 && step_ % params_.reorder_every == 0;
+    if (reorder || need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild(reorder);
     compute_forces();
 #pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kParallelMin)
     for (size_t i = 0; i < n; ++i) {

@@ -50,6 +50,7 @@ struct SimParams {
   double periodic_lo = 0, periodic_hi = 0;
   double merge_angle_deg = 10;       ///< wall contacts whose normals differ less are one contact
   double max_overlap_fraction = 0.5; ///< blow-up: overlap > this * radius
+  int64_t reorder_every = 2000;      ///< steps between spatial re-sorts of the particle arrays (0 = never)
   double max_speed = 200;            ///< blow-up: |v| above this [m/s]
 };
 
@@ -85,6 +86,8 @@ class System {
   int add_wall(Wall w);  ///< returns its index
   /// Adds a particle; returns its index.  Ids are assigned in order.
   size_t add_particle(const ParticleInit& p);
+  /// Reserves storage for n particles (avoids growth slack in memory use).
+  void reserve(size_t n);
   /// Removes the particles whose `remove[k]` is true (stable order).
   void remove_particles(const std::vector<char>& remove);
 
@@ -147,7 +150,8 @@ class System {
   std::mt19937_64& rng() { return rng_; }
 
  private:
-  void rebuild();
+  void rebuild(bool reorder = false);
+  void permute(const std::vector<uint32_t>& new2old);
   void compute_forces();
   void half_kick();
   void check_blowup();

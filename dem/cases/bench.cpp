@@ -1,0 +1,156 @@
+#include "dem/cases/bench.hpp"
+
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "dem/core/system.hpp"
+#include "dem/walls/primitives.hpp"
+#include "design/util/error.hpp"
+
+namespace bionicwear::dem {
+namespace {
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+}  // namespace
+
+BenchResult run_drum_bench(const BenchOptions& o) {
+  require(o.particles > 0, "--particles", o.particles, "must be > 0");
+  require(o.steps > 0, "--steps", o.steps, "must be > 0");
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  MaterialTable mats;
+  const int ore = mats.add({"ore", 4865, 161.2e9 / (2 * 1.24), 0.24});
+  Material steel{"steel", 7932, 200e9 / (2 * 1.30), 0.30};
+  steel.archard_alpha_m2_n = 3.0e-13;
+  steel.eps_cutting_j_kg = 1.3e7;
+  steel.eps_deformation_j_kg = 2.8e7;
+  const int st = mats.add(steel);
+  mats.set_pair(ore, ore, {0.5, 0.5, 0.1});
+  mats.set_pair(ore, st, {0.5, 0.4, 0.1});
+  mats.set_pair(st, st, {0.5, 0.4, 0.1});
+  SimParams sp;
+  sp.dt = 1.5e-6;
+  sp.skin = 0.8e-3;
+  sp.gravity = {0, 0, -9.81};
+  System sys(mats, sp);
+  const double R = 0.13, L = 0.1;
+  WallMotion mo;
+  mo.axis = {0, 1, 0};
+  mo.omega_rad_s = 2 * M_PI / 2.0;
+  mo.start_s = static_cast<double>(o.settle_steps) * sp.dt;
+  sys.add_wall(Wall("drum", make_cylinder({0, -L / 2, 0}, {0, 1, 0}, R, L, 64, L, true, true), st, mo));
+
+  // Random sequential insertion in the lower part of the drum, no overlaps.
+  const double radii[3] = {1.5e-3, 2.5e-3, 4.0e-3};
+  const double mass_frac[3] = {0.25, 0.35, 0.40};
+  double w[3], ws = 0;
+  for (int k = 0; k < 3; ++k) ws += (w[k] = mass_frac[k] / std::pow(radii[k], 3));
+  std::mt19937_64 rng(o.seed);
+  std::discrete_distribution<int> pick({w[0] / ws, w[1] / ws, w[2] / ws});
+  std::vector<double> rs(static_cast<size_t>(o.particles));
+  for (auto& r : rs) r = radii[pick(rng)];
+  std::sort(rs.begin(), rs.end(), std::greater<>());  // big ones first
+  double vol = 0;
+  for (double r : rs) vol += 4.0 / 3.0 * M_PI * r * r * r;
+  // fill height: segment holding vol / 0.30
+  const double Rin = R - 1e-3;
+  double ztop = -Rin;
+  for (; ztop < Rin; ztop += 1e-3) {
+    const double th = 2 * std::acos(-ztop / Rin);
+    const double seg = 0.5 * Rin * Rin * (th - std::sin(th)) * (L - 2e-3);
+    if (seg * 0.30 >= vol) break;
+  }
+  const double cell = 8.2e-3;
+  const int nx = static_cast<int>(2 * R / cell) + 2, ny = static_cast<int>(L / cell) + 2,
+            nz = static_cast<int>(2 * R / cell) + 2;
+  std::vector<std::vector<int>> grid(static_cast<size_t>(nx * ny * nz));
+  std::vector<Vec3> pos;
+  sys.reserve(static_cast<size_t>(o.particles));
+  std::uniform_real_distribution<double> ux(-Rin, Rin), uy(-L / 2, L / 2), uz(-Rin, 0);
+  auto cidx = [&](const Vec3& p, int* c) {
+    c[0] = std::clamp(static_cast<int>((p.x + R) / cell), 0, nx - 1);
+    c[1] = std::clamp(static_cast<int>((p.y + L / 2) / cell), 0, ny - 1);
+    c[2] = std::clamp(static_cast<int>((p.z + R) / cell), 0, nz - 1);
+  };
+  std::uniform_real_distribution<double> uzz(-Rin, ztop);
+  for (double r : rs) {
+    bool placed = false;
+    for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+      const Vec3 p{ux(rng), std::uniform_real_distribution<double>(-L / 2 + r + 0.3e-3, L / 2 - r - 0.3e-3)(rng),
+                   attempt < 5000 ? uzz(rng) : uz(rng) * (attempt < 10000 ? 1.0 : -1.0)};
+      if (p.x * p.x + p.z * p.z > (R - r - 0.5e-3) * (R - r - 0.5e-3)) continue;
+      int c[3];
+      cidx(p, c);
+      bool ok = true;
+      for (int dz = -1; dz <= 1 && ok; ++dz)
+        for (int dy = -1; dy <= 1 && ok; ++dy)
+          for (int dx = -1; dx <= 1 && ok; ++dx) {
+            const int a = c[0] + dx, b = c[1] + dy, d = c[2] + dz;
+            if (a < 0 || b < 0 || d < 0 || a >= nx || b >= ny || d >= nz) continue;
+            for (int q : grid[static_cast<size_t>((d * ny + b) * nx + a)]) {
+              const double rr = r + sys.radius(static_cast<size_t>(q)) + 0.05e-3;
+              if (norm2(pos[static_cast<size_t>(q)] - p) < rr * rr) {
+                ok = false;
+                break;
+              }
+            }
+          }
+      if (!ok) continue;
+      ParticleInit pi;
+      pi.position = p;
+      pi.radius = r;
+      pi.material = ore;
+      const size_t idx = sys.add_particle(pi);
+      grid[static_cast<size_t>((c[2] * ny + c[1]) * nx + c[0])].push_back(static_cast<int>(idx));
+      pos.push_back(p);
+      placed = true;
+    }
+    if (!placed) throw SimulationError("bench: could not insert all particles into the drum");
+  }
+  // Settle with the drum at rest: 80 % of the settle steps under 20 g to
+  // compact the loose insertion quickly, then 20 % under 1 g; then rotate.
+  const int64_t fast = o.settle_steps * 4 / 5;
+  sys.mutable_params().gravity = {0, 0, -20 * 9.81};
+  sys.run_steps(fast);
+  sys.mutable_params().gravity = {0, 0, -9.81};
+  sys.run_steps(o.settle_steps - fast);
+  sys.run_steps(200);  // rotation started; let the first rebuilds happen
+  BenchResult res;
+  res.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int64_t rb0 = sys.rebuild_count();
+  const auto t1 = std::chrono::steady_clock::now();
+  const double c1 = cpu_seconds();
+  double pc = 0, wc = 0;
+  const int64_t chunk = 100;
+  for (int64_t s = 0; s < o.steps; s += chunk) {
+    sys.run_steps(std::min(chunk, o.steps - s));
+    pc += static_cast<double>(sys.last_totals().pair_contacts);
+    wc += static_cast<double>(sys.last_totals().wall_contacts);
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  res.cpu_seconds = cpu_seconds() - c1;
+  const double nchunks = std::ceil(static_cast<double>(o.steps) / chunk);
+  res.particles = static_cast<int>(sys.size());
+  res.steps = o.steps;
+  res.threads = omp_get_max_threads();
+  res.particle_steps_per_s = static_cast<double>(res.particles) * static_cast<double>(o.steps) / res.seconds;
+  res.neighbors_per_particle = static_cast<double>(sys.neighbor_count()) / res.particles;
+  res.contacts_per_particle = 2 * pc / nchunks / res.particles;
+  res.wall_contacts_per_particle = wc / nchunks / res.particles;
+  res.bytes_per_particle = static_cast<double>(sys.memory_bytes()) / res.particles;
+  res.rebuilds = sys.rebuild_count() - rb0;
+  for (double x : sys.walls()[0].wear.archard_m3) res.wear_m3 += x;
+  return res;
+}
+
+}  // namespace bionicwear::dem

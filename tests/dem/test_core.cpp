@@ -1,0 +1,354 @@
+// DEM core: contacts, walls, neighbour search, determinism, restart.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "dem/contact/registry.hpp"
+#include "dem/core/system.hpp"
+#include "dem/walls/primitives.hpp"
+#include "design/util/error.hpp"
+#include "mesher/wall_mesh.hpp"
+
+using namespace bionicwear::dem;
+
+namespace {
+MaterialTable ore_steel(double e = 0.4, double mu = 0.5, double mur = 0.0) {
+  MaterialTable t;
+  const int a = t.add({"ore", 4850, 65e9, 0.24});
+  Material s{"steel", 7932, 78e9, 0.30};
+  s.archard_alpha_m2_n = 1e-12;
+  const int b = t.add(s);
+  t.set_pair(a, a, {e, mu, mur});
+  t.set_pair(a, b, {e, mu, mur});
+  t.set_pair(b, b, {e, mu, mur});
+  return t;
+}
+double sum(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s;
+}
+}  // namespace
+
+TEST(Contact, RegistryRejectsUnknownPart) {
+  EXPECT_THROW(ContactModel::from_names("hooke", "none", "none", "none"), bionicwear::InputError);
+  const ContactModel m = ContactModel::from_names("hertz", "none", "none", "none");
+  EXPECT_EQ(m.damping, DampingPart::None);
+}
+
+TEST(Contact, HertzForceAndStiffness) {
+  ContactGeometry g;
+  g.n = {0, 0, 1};
+  g.overlap = 1e-6;
+  g.r_eff = 2e-3;
+  g.m_eff = 1e-4;
+  ContactCoeffs c;
+  c.e_star = 1e11;
+  const auto r = NormalHertz::eval(g, c);
+  EXPECT_NEAR(r.force, 4.0 / 3.0 * 1e11 * std::sqrt(2e-3) * 1e-9, 1e-9);
+  EXPECT_NEAR(r.stiffness, 2 * 1e11 * std::sqrt(2e-3 * 1e-6), 1e-3);
+}
+
+TEST(Contact, TangentialForceIsCappedAndOpposesSliding) {
+  ContactGeometry g;
+  g.n = {0, 0, 1};
+  g.overlap = 1e-6;
+  g.r_eff = 2e-3;
+  g.m_eff = 1e-4;
+  g.v_rel = {1, 0, 0};
+  ContactCoeffs c;
+  c.g_star = 3e10;
+  c.mu_s = 0.5;
+  Vec3 xi;
+  bool sliding = false;
+  Vec3 ft;
+  for (int k = 0; k < 1000; ++k) ft = TangentialMindlin::eval(xi, g, c, 10.0, 0.5, 1e-6, &sliding);
+  EXPECT_TRUE(sliding);
+  EXPECT_NEAR(norm(ft), 5.0, 1e-9);
+  EXPECT_LT(ft.x, 0);
+}
+
+TEST(Energy, FrictionlessElasticImpactsConserveEnergy) {
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 2e-8;
+  sp.model.damping = DampingPart::None;
+  sp.model.tangential = TangentialPart::None;
+  sp.model.rolling = RollingPart::None;
+  System s(ore_steel(1.0, 0.0), sp);
+  s.add_wall(Wall("plane", make_plane({-0.01, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0}, 1e-3), 1));
+  ParticleInit a;
+  a.radius = 2e-3;
+  a.position = {0, 0, 2.01e-3};
+  a.velocity = {0.5, 0.1, -1.0};
+  s.add_particle(a);
+  ParticleInit b = a;  // a second sphere hitting the first head-on
+  b.position = {-0.0041, 0.0, 0.0081};
+  b.velocity = {0.3, 0.0, -1.5};
+  b.radius = 1.5e-3;
+  s.add_particle(b);
+  const double e0 = s.kinetic_energy();
+  Vec3 p0 = s.velocity(0) * s.mass(0) + s.velocity(1) * s.mass(1);
+  s.run_steps(2000);
+  EXPECT_NEAR(s.kinetic_energy() / e0, 1.0, 1e-4);
+  (void)p0;
+}
+
+TEST(Energy, ParticleParticleElasticCollisionConservesMomentumAndEnergy) {
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 2e-8;
+  sp.model.damping = DampingPart::None;
+  sp.model.tangential = TangentialPart::None;
+  System s(ore_steel(1.0, 0.0), sp);
+  ParticleInit a;
+  a.radius = 2e-3;
+  a.position = {0, 0, 0};
+  a.velocity = {1, 0, 0};
+  s.add_particle(a);
+  ParticleInit b = a;
+  b.radius = 1.5e-3;
+  b.position = {3.6e-3, 0.2e-3, 0};
+  b.velocity = {-1, 0, 0};
+  s.add_particle(b);
+  const Vec3 p0 = s.velocity(0) * s.mass(0) + s.velocity(1) * s.mass(1);
+  const double e0 = s.kinetic_energy();
+  s.run_steps(6000);
+  const Vec3 p1 = s.velocity(0) * s.mass(0) + s.velocity(1) * s.mass(1);
+  EXPECT_NEAR(norm(p1 - p0), 0.0, 1e-12);
+  EXPECT_NEAR(s.kinetic_energy() / e0, 1.0, 1e-4);
+  EXPECT_GT(norm(s.velocity(0) - s.velocity(1)), 1.9);  // they bounced
+}
+
+TEST(Walls, RestingSphereCarriesItsWeight) {
+  SimParams sp;
+  sp.dt = 1e-6;
+  System s(ore_steel(0.4, 0.5), sp);
+  s.add_wall(Wall("plane", make_plane({-0.01, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0}, 0.7e-3), 1));
+  ParticleInit a;
+  a.radius = 2e-3;
+  a.position = {0.0003, 0.0001, 2.001e-3};
+  s.add_particle(a);
+  s.run_steps(20000);
+  EXPECT_NEAR(s.last_totals().fn / (s.mass(0) * 9.81), 1.0, 1e-4);
+  EXPECT_EQ(s.last_totals().wall_contacts, 1);
+}
+
+TEST(Walls, RestingOnVertexAndEdgeGivesOneContact) {
+  for (Vec3 at : {Vec3{0.0, 0.0, 0}, Vec3{0.0005, 0.0, 0}}) {  // a mesh vertex, a mesh edge
+    SimParams sp;
+    sp.dt = 1e-6;
+    System s(ore_steel(0.4, 0.5), sp);
+    s.add_wall(Wall("plane", make_plane({-0.01, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0}, 1e-3), 1));
+    ParticleInit a;
+    a.radius = 2e-3;
+    a.position = at + Vec3{0, 0, 2.0e-3};
+    s.add_particle(a);
+    s.run_steps(20000);
+    EXPECT_EQ(s.last_totals().wall_contacts, 1);
+    EXPECT_NEAR(s.last_totals().fn / (s.mass(0) * 9.81), 1.0, 1e-4);
+  }
+}
+
+// A sphere pressed onto a plane that slides under it (particle held in x, y),
+// along a mesh line (through vertices and along edges) and obliquely.
+TEST(Walls, SlidingAcrossFineMeshGivesConstantForceAndWear) {
+  std::vector<double> rates;
+  for (double h : {0.25e-3, 0.5e-3, 1e-3}) {
+    for (int path = 0; path < 2; ++path) {
+      SimParams sp;
+      sp.dt = 1e-6;
+      System s(ore_steel(0.4, 0.5), sp);
+      WallMotion mo;
+      mo.velocity_m_s = path == 0 ? Vec3{-0.2, 0, 0} : Vec3{-0.2, -0.073, 0};
+      s.add_wall(Wall("plane", make_plane({-0.002, -0.002, 0}, {0.006, 0, 0}, {0, 0.006, 0}, h), 1, mo));
+      ParticleInit a;
+      a.radius = 2e-3;
+      a.flags = kNoRotation | kLockX | kLockY;
+      a.body_force = {0, 0, -5.0};
+      a.position = {0, 0, 2e-3 - 9.1e-7};
+      s.add_particle(a);
+      s.run_steps(400);  // settle
+      const double w0 = sum(s.walls()[0].wear.archard_m3);
+      double fmin = 1e9, fmax = -1e9;
+      int contacts_max = 0;
+      const int n = 8000;  // 1.6 mm of sliding, several mesh cells
+      for (int k = 0; k < n; ++k) {
+        s.step();
+        fmin = std::min(fmin, s.last_totals().fn);
+        fmax = std::max(fmax, s.last_totals().fn);
+        contacts_max = std::max<int>(contacts_max, static_cast<int>(s.last_totals().wall_contacts));
+      }
+      const double fn = 5.0 + s.mass(0) * 9.81;
+      EXPECT_EQ(contacts_max, 1) << "h " << h << " path " << path;
+      EXPECT_NEAR(fmin / fn, 1.0, 2e-3) << "h " << h << " path " << path;
+      EXPECT_NEAR(fmax / fn, 1.0, 2e-3) << "h " << h << " path " << path;
+      const double rate = (sum(s.walls()[0].wear.archard_m3) - w0) / (n * sp.dt);
+      EXPECT_NEAR(rate / (1e-12 * fn * norm(mo.velocity_m_s)), 1.0, 2e-3) << "h " << h << " path " << path;
+      rates.push_back(rate);
+    }
+  }
+}
+
+TEST(Walls, ConcaveGrooveGivesTwoContacts) {
+  // 90-degree V groove: the sphere rests on both flanks, each carrying m g / sqrt(2).
+  SimParams sp;
+  sp.dt = 1e-6;
+  System s(ore_steel(0.3, 0.0), sp);
+  bionicwear::mesher::WallMesh a = make_plane({0, -0.01, 0}, {0.01, 0, 0.01}, {0, 0.02, 0}, 1e-3);  // rises to +x
+  bionicwear::mesher::WallMesh b = make_plane({0, -0.01, 0}, {0, 0.02, 0}, {-0.01, 0, 0.01}, 1e-3);  // rises to -x
+  s.add_wall(Wall("a", a, 1));
+  s.add_wall(Wall("b", b, 1));
+  ParticleInit p;
+  p.radius = 2e-3;
+  p.position = {0, 0.0002, 2e-3 * std::sqrt(2.0) + 1e-6};
+  s.add_particle(p);
+  s.run_steps(30000);
+  EXPECT_EQ(s.last_totals().wall_contacts, 2);
+  EXPECT_NEAR(s.last_totals().fn / (s.mass(0) * 9.81 * std::sqrt(2.0)), 1.0, 1e-3);
+}
+
+TEST(Walls, ConvexRidgeGivesOneContactAtTheTop) {
+  // a roof: two planes meeting at 160 degrees (convex); sphere on the ridge line
+  SimParams sp;
+  sp.dt = 1e-6;
+  System s(ore_steel(0.3, 0.5), sp);
+  const double t = std::tan(10 * M_PI / 180);
+  s.add_wall(Wall("a", make_plane({0, -0.01, 0}, {0.01, 0, -0.01 * t}, {0, 0.02, 0}, 1e-3), 1));
+  s.add_wall(Wall("b", make_plane({0, -0.01, 0}, {0, 0.02, 0}, {-0.01, 0, -0.01 * t}, 1e-3), 1));
+  ParticleInit p;
+  p.radius = 2e-3;
+  p.flags = kLockX | kLockY | kNoRotation;
+  p.position = {0, 0.0002, 2e-3};
+  s.add_particle(p);
+  s.run_steps(20000);
+  EXPECT_EQ(s.last_totals().wall_contacts, 1);
+  EXPECT_NEAR(s.last_totals().fn / (s.mass(0) * 9.81), 1.0, 1e-3);
+}
+
+// --- neighbour search, determinism, restart ----------------------------------
+
+namespace {
+System random_cloud(int n, unsigned seed, bool periodic) {
+  SimParams sp;
+  sp.skin = 0.5e-3;
+  if (periodic) {
+    sp.periodic_axis = 0;
+    sp.periodic_lo = 0;
+    sp.periodic_hi = 0.03;
+  }
+  System s(ore_steel(), sp);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 0.03), r(1e-3, 2.5e-3);
+  for (int i = 0; i < n; ++i) {
+    ParticleInit p;
+    p.radius = r(rng);
+    p.position = {u(rng), u(rng), u(rng)};
+    s.add_particle(p);
+  }
+  return s;
+}
+}  // namespace
+
+TEST(Neighbors, AgreeWithBruteForce) {
+  for (bool periodic : {false, true}) {
+    System s = random_cloud(800, 7, periodic);
+    const auto list = s.neighbor_pairs();
+    std::set<std::pair<uint32_t, uint32_t>> a(list.begin(), list.end());
+    EXPECT_EQ(a.size(), list.size());
+    std::set<std::pair<uint32_t, uint32_t>> b;
+    for (uint32_t i = 0; i < s.size(); ++i)
+      for (uint32_t j = i + 1; j < s.size(); ++j) {
+        Vec3 d = s.position(i) - s.position(j);
+        if (periodic) d.x -= 0.03 * std::round(d.x / 0.03);
+        const double c = s.radius(i) + s.radius(j) + 0.5e-3;
+        if (norm2(d) < c * c) b.insert({i, j});
+      }
+    EXPECT_EQ(a, b) << "periodic " << periodic;
+    EXPECT_GT(b.size(), 100u);
+  }
+}
+
+namespace {
+// A small pile: lattice of particles falling into a box, with wear on.
+System pile(int nx) {
+  SimParams sp;
+  sp.dt = 2e-6;
+  System s(ore_steel(0.5, 0.5, 0.1), sp);
+  s.add_wall(Wall("box", make_box({-0.03, -0.03, 0}, {0.03, 0.03, 0.1}, 5e-3, true), 1));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> j(-2e-4, 2e-4);
+  for (int a = 0; a < nx; ++a)
+    for (int b = 0; b < nx; ++b)
+      for (int c = 0; c < 8; ++c) {
+        ParticleInit p;
+        p.radius = (a + b + c) % 3 == 0 ? 1.5e-3 : 2e-3;
+        p.position = {-0.025 + 4.3e-3 * a + j(rng), -0.025 + 4.3e-3 * b + j(rng), 0.0025 + 4.3e-3 * c};
+        p.velocity = {j(rng) * 2e3, j(rng) * 2e3, -0.5 + j(rng) * 2e3};
+        s.add_particle(p);
+      }
+  return s;
+}
+bool same_state(const System& a, const System& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!(a.position(i) == b.position(i)) || !(a.velocity(i) == b.velocity(i)) || !(a.omega(i) == b.omega(i)))
+      return false;
+  return a.walls()[0].wear.archard_m3 == b.walls()[0].wear.archard_m3 &&
+         a.walls()[0].wear.cutting_j == b.walls()[0].wear.cutting_j;
+}
+}  // namespace
+
+TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  System a = pile(9);  // 648 particles, above the parallel threshold
+  a.run_steps(3000);
+  omp_set_num_threads(2);
+  System b = pile(9);
+  b.run_steps(3000);
+  omp_set_num_threads(saved);
+  EXPECT_GT(sum(a.walls()[0].wear.archard_m3), 0.0);
+  EXPECT_GT(a.last_totals().pair_contacts, 0);
+  EXPECT_TRUE(same_state(a, b));
+}
+
+TEST(Restart, CheckpointedRunEqualsUninterrupted) {
+  System a = pile(6);
+  a.run_steps(3000);
+  System b = pile(6);
+  b.run_steps(1500);
+  std::stringstream ck;
+  b.save(ck);
+  System c = pile(6);  // same walls and materials; state from the checkpoint
+  c.load(ck);
+  c.run_steps(1500);
+  EXPECT_GT(a.last_totals().pair_contacts, 0);
+  EXPECT_TRUE(same_state(a, c));
+}
+
+TEST(Blowup, HugeStepIsReportedWithParticleAndTime) {
+  SimParams sp;
+  sp.dt = 1e-4;
+  sp.gravity = {0, 0, 0};
+  System s(ore_steel(), sp);
+  s.add_wall(Wall("plane", make_plane({-0.01, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0}, 1e-3), 1));
+  ParticleInit a;
+  a.radius = 2e-3;
+  a.position = {0, 0, 2.1e-3};
+  a.velocity = {0, 0, -5};
+  s.add_particle(a);
+  try {
+    s.run_steps(100);
+    FAIL() << "no blow-up detected";
+  } catch (const bionicwear::SimulationError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("particle id 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("t = "), std::string::npos) << m;
+  }
+}
