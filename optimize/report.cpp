@@ -99,7 +99,7 @@ void write_plots(const Study& s, RunResult& res, const fs::path& dir) {
     }
     write_file_atomic(dir / "convergence.dat", d.str());
     const std::string gp = fmt::format(
-        "set terminal pngcairo size 900,600\nset output 'convergence.png.tmp'\n"
+        "set terminal pngcairo size 900,600 noenhanced\nset output 'convergence.png.tmp'\n"
         "set title '{}: {} ({})'\nset xlabel 'candidate (request order)'\nset ylabel 'objective (wear)'\n"
         "set key top right\nset grid\n"
         "plot 'convergence.dat' using 1:2:3 with yerrorbars pt 7 ps 0.6 title 'candidate (+-1 std)', \\\n"
@@ -136,7 +136,7 @@ void write_plots(const Study& s, RunResult& res, const fs::path& dir) {
         names.push_back(n);
         ++block;
       }
-      std::string gp = "set terminal pngcairo size 1200,800\nset output 'sweep.png.tmp'\n";
+      std::string gp = "set terminal pngcairo size 1200,800 noenhanced\nset output 'sweep.png.tmp'\n";
       const int cols = names.size() > 3 ? 3 : static_cast<int>(std::max<std::size_t>(names.size(), 1));
       const int rows = static_cast<int>((names.size() + static_cast<std::size_t>(cols) - 1) / static_cast<std::size_t>(cols));
       gp += fmt::format("set multiplot layout {},{} title '{}: one factor at a time'\nset grid\n", std::max(rows, 1), cols, s.name);
@@ -154,7 +154,7 @@ void write_plots(const Study& s, RunResult& res, const fs::path& dir) {
           d << c.order << ' ' << reduction_pct(res, c.mean) << ' ' << 100.0 * c.std / std::abs(res.baseline_objective) << ' '
             << (c.feasible ? 1 : 0) << '\n';
       plot = fmt::format(
-          "set terminal pngcairo size 1000,600\nset output 'sweep.png.tmp'\nset title '{}: full factorial'\n"
+          "set terminal pngcairo size 1000,600 noenhanced\nset output 'sweep.png.tmp'\nset title '{}: full factorial'\n"
           "set xlabel 'case'\nset ylabel 'wear reduction vs smooth (%)'\nset grid\n"
           "plot 'sweep.dat' using 1:2:3 with yerrorbars pt 7 title 'case', '' using 1:($4==0?$2:1/0) with points pt 6 ps 1.5 "
           "lc rgb 'red' title 'infeasible'\n",

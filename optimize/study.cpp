@@ -200,7 +200,9 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
   Study s;
   s.file = file;
   s.command = command;
-  check_sections(t, {"study", "objective", "variables", "constraints", "noise", "optimizer", "sweep"});
+  // "best" is what best.toml adds to the resolved study: a best.toml can be
+  // run again as a study (the [best] table is ignored).
+  check_sections(t, {"study", "objective", "variables", "constraints", "noise", "optimizer", "sweep", "best"});
 
   KeyChecker st(sub_table(t, "study"), "study");
   s.name = st.string("name", file.stem().string());
@@ -210,6 +212,7 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
   require(seed >= 0, "study.seed", seed, "must be >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
   st.string("description", "");
+  st.string("file", "");  // written into best.toml's resolved study
   st.finish();
 
   if (const toml::table* o = sub_table(t, "objective")) s.objective_table = *o;

@@ -481,6 +481,12 @@ TEST(Resume, KilledRunRestartedRepeatsNothingAndEndsAtTheSameAnswer) {
   EXPECT_EQ(read_history(full).size(), h_full.size());
   for (const char* out : {"best.toml", "history.csv", "candidates.csv", "summary.json", "report.md"})
     EXPECT_TRUE(fs::exists(full + "/" + out)) << out;
+  // best.toml = [best] + the resolved study; it loads again as a study.
+  const Study again = load_study(full + "/best.toml", "optimize");
+  EXPECT_EQ(again.optimizer.max_evals, 60);
+  EXPECT_EQ(again.rules.size(), 1u);
+  const toml::table bt = toml::parse_file(full + "/best.toml");
+  EXPECT_NEAR(bt["best"]["x"]["x1"].value_or(0.0), s_full["best"]["x"]["x1"].get<double>(), 1e-12);
   fs::remove_all(base);
 }
 
