@@ -1,11 +1,39 @@
+// bionicwear study FILE [--fidelity full|slice|fast] -o DIR
+#include <fmt/format.h>
+
+#include "design/util/error.hpp"
 #include "studies/cli/commands.hpp"
+#include "studies/study.hpp"
 
 namespace bionicwear::cli {
 
 void add_study_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("study", "(not yet available)");
-  sub->allow_extras();
-  sub->callback([] { not_yet_available("study"); });
+  auto* sub = app.add_subcommand(
+      "study", "Run a chute wear study (smooth vs bionic, sensitivity, fidelity validation); see docs/studies.md");
+  struct Opts {
+    std::string file, out, fidelity;
+    bool progress = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("file", o->file, "study TOML file (e.g. studies/s3_base.toml)")->required();
+  sub->add_option("-o,--out", o->out, "output folder")->required();
+  sub->add_option("--fidelity", o->fidelity, "full | slice | fast (overrides the study file)");
+  sub->add_flag("--progress", o->progress, "show the progress line even when stderr is not a TTY");
+  sub->add_flag("--quiet", o->quiet, "no per-case log lines");
+  sub->callback([o] {
+    std::optional<studies::Fidelity> f;
+    if (!o->fidelity.empty()) f = studies::fidelity_from_string("--fidelity", o->fidelity);
+    const studies::StudySpec spec = studies::load_study(o->file, f);
+    const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet});
+    if (summary.contains("reduction_percent"))
+      fmt::print("{}: {} fidelity, wear reduction {:.1f} % (bionic {} vs smooth {}), throughput ratio {:.3f}; "
+                 "report: {}/report.md\n",
+                 spec.name, summary["fidelity"].get<std::string>(), summary["reduction_percent"].get<double>(),
+                 summary["bionic"]["name"].get<std::string>(), summary["smooth"]["name"].get<std::string>(),
+                 summary["throughput_ratio"].get<double>(), o->out);
+    else
+      fmt::print("{}: done; report: {}/report.md\n", spec.name, o->out);
+  });
 }
 
 }  // namespace bionicwear::cli

@@ -7,6 +7,7 @@
 
 #include "design/util/error.hpp"
 #include "design/util/metadata.hpp"
+#include "studies/chute_objective.hpp"
 #include "studies/cli/commands.hpp"
 
 namespace bionicwear::cli {
@@ -19,6 +20,7 @@ void not_yet_available(const char* name) {
 int main(int argc, char** argv) {
   using namespace bionicwear;
   set_command_line(argc, argv);
+  studies::register_chute_objectives();
   CLI::App app{"bionicwear — bionic surface design optimiser for bulk-solids handling chutes"};
   app.set_version_flag("--version", version_string());
   app.require_subcommand(1);

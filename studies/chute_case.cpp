@@ -1,0 +1,424 @@
+#include "studies/chute_case.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "dem/contact/material.hpp"
+#include "dem/contact/timestep.hpp"
+#include "dem/core/system.hpp"
+#include "dem/walls/wall.hpp"
+#include "design/util/error.hpp"
+#include "mesher/mesher.hpp"
+
+namespace bionicwear::studies {
+
+using dem::Vec3;
+
+std::string to_string(Scenario s) { return s == Scenario::s3_loading ? "s3" : "s4"; }
+std::string to_string(Fidelity f) {
+  switch (f) {
+    case Fidelity::full: return "full";
+    case Fidelity::slice: return "slice";
+    case Fidelity::fast: return "fast";
+  }
+  return "?";
+}
+Scenario scenario_from_string(const std::string& key, const std::string& v) {
+  if (v == "s3" || v == "s3_loading" || v == "loading") return Scenario::s3_loading;
+  if (v == "s4" || v == "s4_impact" || v == "impact") return Scenario::s4_impact;
+  throw bad_value(key, "'" + v + "'", "one of s3 (loading chute, abrasive), s4 (impact chute, erosive)");
+}
+Fidelity fidelity_from_string(const std::string& key, const std::string& v) {
+  if (v == "full") return Fidelity::full;
+  if (v == "slice") return Fidelity::slice;
+  if (v == "fast") return Fidelity::fast;
+  throw bad_value(key, "'" + v + "'", "one of full, slice, fast");
+}
+
+OperatingPoint s3_operating_point() { return OperatingPoint{}; }
+
+OperatingPoint s4_operating_point() {
+  OperatingPoint op;
+  op.scenario = Scenario::s4_impact;
+  op.inlet_vx_m_s = 4.92;
+  op.inlet_vz_m_s = -1.40;
+  // beta = 8.71 deg between the stream (15.88 deg below horizontal) and the
+  // hood tangent => tangent 24.59 deg below horizontal at impact.
+  op.first_contact_deg = std::atan2(1.40, 4.92) * 180.0 / M_PI + 8.71;
+  op.factory_height_m = 0.1;
+  op.factory_depth_m = 0.03;
+  return op;
+}
+
+FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m) {
+  FidelitySettings fs;
+  fs.level = f;
+  const bool s3 = s == Scenario::s3_loading;
+  if (period_m <= 0) period_m = s3 ? 0.030 : 0.007;
+  // Slices hold whole texture periods: >= 30 mm (S3) / >= 28 mm (S4).
+  const double min_slice = s3 ? 0.030 : 0.028;
+  const double slice = std::ceil(min_slice / period_m - 1e-9) * period_m;
+  switch (f) {
+    case Fidelity::full:
+      fs.slice_width_m = 0;
+      fs.sim_time_s = s3 ? 4.0 : 1.5;
+      fs.window_begin_s = s3 ? 1.6 : 0.9;
+      fs.window_end_s = s3 ? 2.4 : 1.5;
+      break;
+    case Fidelity::slice:
+      fs.slice_width_m = slice;
+      fs.sim_time_s = s3 ? 2.4 : 1.5;
+      fs.window_begin_s = s3 ? 1.6 : 0.9;
+      fs.window_end_s = s3 ? 2.4 : 1.5;
+      break;
+    case Fidelity::fast:
+      fs.slice_width_m = slice;
+      fs.stiffness_scale = 0.01;
+      fs.sim_time_s = s3 ? 0.9 : 0.7;
+      fs.window_begin_s = s3 ? 0.5 : 0.35;
+      fs.window_end_s = s3 ? 0.9 : 0.7;
+      break;
+  }
+  return fs;
+}
+
+nlohmann::json ChuteCaseResult::to_json() const {
+  nlohmann::json z = nlohmann::json::array();
+  for (const auto& zt : zones)
+    z.push_back({{"zone", zt.name},
+                 {"archard_m3", zt.archard_m3},
+                 {"archard_rate_m3_s", window_s > 0 ? zt.archard_m3 / window_s : 0.0},
+                 {"cutting_J", zt.cutting_j},
+                 {"deformation_J", zt.deformation_j},
+                 {"impact_mass_kg", zt.impact_mass_kg},
+                 {"area_m2", zt.area_m2}});
+  return {{"zones", z},
+          {"window_s", window_s},
+          {"archard_m3", archard_m3},
+          {"archard_rate_m3_s", window_s > 0 ? archard_m3 / window_s : 0.0},
+          {"impact_mass_kg", impact_mass_kg},
+          {"cutting_J", cutting_j},
+          {"deformation_J", deformation_j},
+          {"outlet_rate_kg_s", outlet_rate_kg_s},
+          {"feed_rate_kg_s", feed_rate_kg_s},
+          {"feed_shortfalls", feed_shortfalls},
+          {"mean_normal_force_N", mean_fn_n},
+          {"mean_tangential_force_N", mean_ft_n},
+          {"max_depth_rate_m_s", max_depth_rate_m_s},
+          {"scale_to_full", scale_to_full},
+          {"triangles", mesh.num_triangles()},
+          {"max_particles", max_particles},
+          {"steps", steps},
+          {"particle_steps", particle_steps},
+          {"wall_s", wall_s},
+          {"particle_steps_per_s", wall_s > 0 ? particle_steps / wall_s : 0.0},
+          {"seed", seed}};
+}
+
+namespace {
+
+Vec3 v3(const design::Vec3& a) { return {a[0], a[1], a[2]}; }
+
+/// Rate-driven box factory (thesis Sec. 6.3.1: a box 0.1 m high across the
+/// chute width just above first contact): every feed interval it inserts
+/// the mass due at random positions in the box, with the inlet velocity.
+class Feeder {
+ public:
+  Feeder(const OperatingPoint& op, Vec3 centre, Vec3 along, Vec3 across_xz, double width, double rate,
+         std::uint64_t seed)
+      : op_(op), centre_(centre), along_(along), across_(across_xz), width_(width), rate_(rate), rng_(seed) {
+    double total_n = 0;
+    for (size_t k = 0; k < op.radii_m.size(); ++k) {
+      const double m = 4.0 / 3.0 * M_PI * std::pow(op.radii_m[k], 3) * op.ore_density;
+      total_n += op.mass_fractions[k] / m;
+    }
+    for (size_t k = 0; k < op.radii_m.size(); ++k) {
+      const double m = 4.0 / 3.0 * M_PI * std::pow(op.radii_m[k], 3) * op.ore_density;
+      number_fraction_.push_back(op.mass_fractions[k] / m / total_n);
+    }
+  }
+
+  /// Inserts the mass due up to time t at random positions in the box,
+  /// without overlapping each other or particles already in the box.
+  /// Returns false when the box is too crowded to take what is due.
+  bool feed(dem::System& sys, double t, int material) {
+    const double due = rate_ * t - inserted_;
+    if (due <= 0) return true;
+    std::uniform_real_distribution<double> U(0, 1);
+    std::discrete_distribution<int> pick(number_fraction_.begin(), number_fraction_.end());
+    const double rmax = *std::max_element(op_.radii_m.begin(), op_.radii_m.end());
+    // Particles already in (or near) the box.
+    std::vector<std::pair<Vec3, double>> near;
+    for (size_t i = 0; i < sys.size(); ++i) {
+      const Vec3 d = sys.position(i) - centre_;
+      if (std::abs(dot(d, along_)) < 0.5 * op_.factory_height_m + 2 * rmax &&
+          std::abs(dot(d, across_)) < 0.5 * op_.factory_depth_m + 2 * rmax)
+        near.emplace_back(sys.position(i), sys.radius(i));
+    }
+    const size_t n_old = near.size();
+    double mass = 0;
+    int fails = 0;
+    while (mass < due && fails < 5000) {
+      const double r = op_.radii_m[static_cast<size_t>(pick(rng_))];
+      const double a = (U(rng_) - 0.5) * (op_.factory_height_m - 2 * r);
+      const double b = (U(rng_) - 0.5) * (op_.factory_depth_m - 2 * r);
+      const double c = (U(rng_) - 0.5) * (width_ - 2 * r);
+      const Vec3 p = centre_ + along_ * a + across_ * b + Vec3{0, c, 0};
+      bool ok = true;
+      for (const auto& [q, rq] : near)
+        if (norm2(p - q) < (r + rq) * (r + rq)) { ok = false; break; }
+      if (!ok) { ++fails; continue; }
+      near.emplace_back(p, r);
+      mass += 4.0 / 3.0 * M_PI * r * r * r * op_.ore_density;
+    }
+    for (size_t k = n_old; k < near.size(); ++k) {
+      dem::ParticleInit pi;
+      pi.position = near[k].first;
+      pi.velocity = {op_.inlet_vx_m_s, 0, op_.inlet_vz_m_s};
+      pi.radius = near[k].second;
+      pi.material = material;
+      sys.add_particle(pi);
+    }
+    inserted_ += mass;
+    return mass >= due;
+  }
+  double inserted() const { return inserted_; }
+
+ private:
+  OperatingPoint op_;
+  Vec3 centre_, along_, across_;
+  double width_, rate_;
+  std::mt19937_64 rng_;
+  std::vector<double> number_fraction_;
+  double inserted_ = 0;
+};
+
+}  // namespace
+
+ChuteCaseResult run_chute_case(const design::DesignParams& params, const OperatingPoint& op,
+                               const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  require(fid.sim_time_s > 0, "fidelity.sim_time_s", fid.sim_time_s, "must be > 0 (s)");
+  require(fid.window_begin_s >= 0 && fid.window_end_s > fid.window_begin_s && fid.window_end_s <= fid.sim_time_s + 1e-12,
+          "fidelity.window_s", fmt::format("[{}, {}]", fid.window_begin_s, fid.window_end_s),
+          "need 0 <= begin < end <= sim_time_s");
+  require(fid.stiffness_scale > 0 && fid.stiffness_scale <= 1, "fidelity.stiffness_scale", fid.stiffness_scale,
+          "must be in (0, 1]");
+  require(op.radii_m.size() == op.mass_fractions.size() && !op.radii_m.empty(), "particles.radii_mm",
+          op.radii_m.size(), "needs one mass fraction per radius");
+  const bool s3 = op.scenario == Scenario::s3_loading;
+  const design::ChuteKind want = s3 ? design::ChuteKind::loading : design::ChuteKind::impact;
+  if (params.chute.kind != want)
+    throw bad_value("chute.kind", design::to_string(params.chute.kind),
+                    fmt::format("scenario {} needs a {} chute", to_string(op.scenario), design::to_string(want)));
+
+  // --- geometry ---------------------------------------------------------------
+  const bool slice = fid.slice_width_m > 0;
+  design::Region slice_region;
+  design::Design d;
+  mesher::MeshOptions mo;
+  mo.max_edge_m = fid.max_edge_m;
+  if (slice) {
+    mo.slice_width_m = fid.slice_width_m;
+    mo.include_sides = false;
+  }
+  {
+    // build_design lays the texture over the default region; for slices the
+    // mesher re-lays it periodically in the strip.
+    d = design::build_design(params);
+  }
+  ChuteCaseResult res;
+  res.seed = seed;
+  res.mesh = mesher::build_wall_mesh(d, mo);
+  const design::ChuteSurface& surf = d.surface;
+  const double width = slice ? fid.slice_width_m : surf.params().bottom_width_m;
+  res.scale_to_full = slice ? surf.params().bottom_width_m / fid.slice_width_m : 1.0;
+  res.feed_rate_kg_s = op.feed_kg_s / res.scale_to_full;
+
+  // --- materials ------------------------------------------------------------
+  dem::MaterialTable mats;
+  dem::Material ore{"iron_ore", op.ore_density, op.ore_shear_pa * fid.stiffness_scale, op.ore_poisson, 0, 0, 0};
+  dem::Material steel{"mild_steel", op.steel_density, op.steel_shear_pa * fid.stiffness_scale, op.steel_poisson,
+                      op.alpha_m2_n, op.eps_c_j_kg, op.eps_d_j_kg};
+  const int m_ore = mats.add(ore);
+  const int m_steel = mats.add(steel);
+  mats.set_pair(m_ore, m_ore, {op.e_pp, op.mu_pp, op.mur_pp});
+  mats.set_pair(m_ore, m_steel, {op.e_pw, op.mu_pw, op.mur_pw});
+  mats.set_pair(m_steel, m_steel, {0.5, 0.5, 0.0});
+  mats.finalize();
+
+  dem::SimParams sp;
+  sp.gravity = {0, 0, -9.81};
+  const double rmin = *std::min_element(op.radii_m.begin(), op.radii_m.end());
+  const double t_r = dem::rayleigh_step(rmin, op.ore_density, ore.shear_modulus_pa, op.ore_poisson);
+  // Reduced stiffness: the Hertz contact time grows as E^(-2/5), so the
+  // step grows by the same factor to keep the steps per impact (not the
+  // Rayleigh ratio, which would grow as E^(-1/2) and under-resolve impacts).
+  sp.dt = fid.dt_s > 0 ? fid.dt_s : (s3 ? 1.5e-6 : 1.0e-6) * std::pow(fid.stiffness_scale, -0.4);
+  dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
+  if (slice) {
+    sp.periodic_axis = 1;
+    sp.periodic_lo = -0.5 * width;
+    sp.periodic_hi = 0.5 * width;
+  }
+  dem::System sys(mats, sp);
+  sys.rng().seed(seed);
+  sys.add_wall(dem::Wall("bottom", res.mesh, m_steel));
+
+  // --- factory, outlet sensor, sink -------------------------------------------
+  const double th = op.first_contact_deg;
+  const double s_hit = surf.s_at_angle(th);
+  const design::Frame fh = surf.centreline(s_hit);
+  const Vec3 p_hit = v3(fh.point), n_hit = v3(fh.n);
+  const Vec3 v_in = Vec3{op.inlet_vx_m_s, 0, op.inlet_vz_m_s};
+  const Vec3 along = dem::normalized(v_in);
+  Vec3 across = dem::normalized(dem::cross(along, Vec3{0, 1, 0}));
+  const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
+  // Box centre: upstream of the contact point along the stream, far enough
+  // that the box clears the wall (distance along the stream to the wall
+  // from any point of the box >= 2 rmax).
+  const double vn = std::abs(dem::dot(along, n_hit));
+  const double half_depth = 0.5 * op.factory_depth_m;
+  const double tan_term = std::sqrt(std::max(0.0, 1 - vn * vn)) / std::max(vn, 1e-3);
+  const double clear = 2 * rmax + half_depth * tan_term + 0.5 * op.factory_height_m;
+  const Vec3 box_centre = p_hit + n_hit * rmax - along * clear;
+  Feeder feeder(op, box_centre, along, across, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
+
+  const design::Frame fe = surf.centreline(surf.s_max());
+  const Vec3 p_end = v3(fe.point), t_end = v3(fe.t);
+  const int sensor = sys.add_plane_sensor(p_end, t_end);
+  double zmin = 1e300;
+  for (const auto& v : res.mesh.vertices) zmin = std::min(zmin, v[2]);
+
+  // --- zone map for reporting: texture triangles take the zone of their s --------
+  const auto& zn = design::zone_names();
+  const size_t nt = res.mesh.num_triangles();
+  std::vector<int> tri_zone(nt, 0);
+  for (size_t t = 0; t < nt; ++t) {
+    int z = res.mesh.zone.empty() ? 0 : res.mesh.zone[t];
+    if (zn[static_cast<size_t>(z)] == "texture" && !res.mesh.surface_coords.empty()) {
+      double s = 0, w = 0;
+      for (int k = 0; k < 3; ++k) {
+        s += res.mesh.surface_coords[res.mesh.triangles[t][static_cast<size_t>(k)]][0] / 3;
+        w += res.mesh.surface_coords[res.mesh.triangles[t][static_cast<size_t>(k)]][1] / 3;
+      }
+      z = static_cast<int>(surf.zone_at(s, 0.0));
+    }
+    tri_zone[t] = z;
+  }
+
+  // --- run ------------------------------------------------------------------
+  const double chunk = 1e-3;  // feed / sink cadence
+  const auto steps_per_chunk = std::max<std::int64_t>(1, std::llround(chunk / sp.dt));
+  const auto total_chunks = static_cast<std::int64_t>(std::ceil(fid.sim_time_s / (steps_per_chunk * sp.dt) - 1e-9));
+  const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / (steps_per_chunk * sp.dt))));
+  std::vector<double> a0, c0, d0;  // per-triangle snapshot at window start
+  double outlet0 = 0, fn_sum = 0, ft_sum = 0;
+  std::int64_t f_samples = 0;
+  bool in_window = false;
+  const dem::Wall& wall = sys.walls()[0];
+  auto sum_all = [&](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s;
+  };
+  for (std::int64_t c = 0; c < total_chunks; ++c) {
+    if (!feeder.feed(sys, sys.time() + steps_per_chunk * sp.dt, m_ore)) ++res.feed_shortfalls;
+    const double ps_before = static_cast<double>(sys.size());
+    sys.run_steps(steps_per_chunk);
+    res.particle_steps += ps_before * static_cast<double>(steps_per_chunk);
+    res.steps += steps_per_chunk;
+    res.max_particles = std::max(res.max_particles, sys.size());
+    const double t = sys.time();
+    // sink: past the outlet plane, or fallen below the chute
+    std::vector<char> remove(sys.size(), 0);
+    bool any = false;
+    for (size_t i = 0; i < sys.size(); ++i) {
+      const Vec3& x = sys.position(i);
+      if (dem::dot(x - p_end, t_end) > 2 * rmax || x.z < zmin - 0.2) {
+        remove[i] = 1;
+        any = true;
+      }
+    }
+    if (any) sys.remove_particles(remove);
+    if (!in_window && t >= fid.window_begin_s - 1e-12) {
+      in_window = true;
+      a0 = wall.wear.archard_m3;
+      c0 = wall.wear.cutting_j;
+      d0 = wall.wear.deformation_j;
+      outlet0 = sys.sensor_mass(sensor);
+    }
+    if (in_window && t <= fid.window_end_s + 1e-12) {
+      fn_sum += sys.last_totals().fn;
+      ft_sum += sys.last_totals().ft;
+      ++f_samples;
+    }
+    if (in_window && t >= fid.window_end_s - 1e-12 && res.window_s == 0) {
+      res.window_s = t - fid.window_begin_s;
+      res.outlet_rate_kg_s = (sys.sensor_mass(sensor) - outlet0) / res.window_s;
+      res.tri_wear_m3.assign(nt, 0);
+      std::map<int, ZoneTotals> zt;
+      for (size_t k = 0; k < nt; ++k) {
+        auto& z = zt[tri_zone[k]];
+        z.name = zn[static_cast<size_t>(tri_zone[k])];
+        const double da = wall.wear.archard_m3[k] - a0[k];
+        const double dc = wall.wear.cutting_j[k] - c0[k];
+        const double dd = wall.wear.deformation_j[k] - d0[k];
+        const double mass = dc / op.eps_c_j_kg + dd / op.eps_d_j_kg;
+        z.archard_m3 += da;
+        z.cutting_j += dc;
+        z.deformation_j += dd;
+        z.impact_mass_kg += mass;
+        z.area_m2 += wall.area(k);
+        res.archard_m3 += da;
+        res.cutting_j += dc;
+        res.deformation_j += dd;
+        res.impact_mass_kg += mass;
+        res.tri_wear_m3[k] = s3 ? da : mass / op.steel_density;
+      }
+      for (auto& [id, z] : zt) res.zones.push_back(z);
+    }
+    if ((c + 1) % series_every == 0 || c + 1 == total_chunks) {
+      SeriesPoint sp_;
+      sp_.t = t;
+      sp_.archard_m3 = sum_all(wall.wear.archard_m3);
+      sp_.cutting_j = sum_all(wall.wear.cutting_j);
+      sp_.deformation_j = sum_all(wall.wear.deformation_j);
+      sp_.outlet_kg = sys.sensor_mass(sensor);
+      sp_.fn_n = sys.last_totals().fn;
+      sp_.ft_n = sys.last_totals().ft;
+      sp_.particles = sys.size();
+      res.series.push_back(sp_);
+    }
+    if (progress) progress(t, fid.sim_time_s, sys.size());
+  }
+  if (f_samples > 0) {
+    res.mean_fn_n = fn_sum / static_cast<double>(f_samples);
+    res.mean_ft_n = ft_sum / static_cast<double>(f_samples);
+  }
+  // Liner's critical spot: wear depth rate binned along s (25 mm bins over
+  // the bottom), so single small triangles do not dominate.
+  if (!res.mesh.surface_coords.empty() && res.window_s > 0) {
+    const double bin = 0.025;
+    std::map<long, std::pair<double, double>> bins;  // volume, area
+    for (size_t k = 0; k < nt; ++k) {
+      double s = 0;
+      for (int j = 0; j < 3; ++j) s += res.mesh.surface_coords[res.mesh.triangles[k][static_cast<size_t>(j)]][0] / 3;
+      auto& b = bins[static_cast<long>(std::floor(s / bin))];
+      b.first += res.tri_wear_m3[k];
+      b.second += wall.area(k);
+    }
+    for (const auto& [key, b] : bins)
+      if (b.second > 0) res.max_depth_rate_m_s = std::max(res.max_depth_rate_m_s, b.first / b.second / res.window_s);
+  }
+  res.feed_rate_kg_s = feeder.inserted() / sys.time();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace bionicwear::studies

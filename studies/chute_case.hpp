@@ -1,0 +1,136 @@
+#pragma once
+// One chute wear evaluation: a design (chute + texture) under an operating
+// point (SPEC §3 S3 / S4) at a fidelity level (DESIGN.md "fidelity
+// ladder"), run in the DEM wear core.  This is the objective behind the
+// studies (studies/study.hpp) and the optimiser's "chute:*" evaluators.
+//
+// Scenario reconstruction (the thesis's Figs. 2.17b, 2.19, 2.20 are not in
+// the text; see docs/studies.md):
+//  * S3 loading chute (abrasive): the ore stream falls almost vertically
+//    (inlet (0.2, -5.33) m/s) onto the arc where its tangent is 28.36 deg
+//    from vertical, from a factory box 0.1 m high just above that point,
+//    across the chute (or slice) width; it slides along the arc of R1 and
+//    leaves along the straight outlet.  Wear = Archard sliding wear (Eq.
+//    5.7) with alpha = 3.0e-13 m^2/N.
+//  * S4 impact hood (erosive): the stream comes at (4.92, -1.40) m/s, i.e.
+//    15.9 deg below horizontal — the reading of the thesis's (4.92, 1.40)
+//    that puts the impact on the concave face of the hood at beta = 8.71
+//    deg (tangent 24.6 deg below horizontal), inside the default impact
+//    zone.  The factory box sits 0.1 m before the impact point along the
+//    stream.  Wear = E_c/eps_c + E_d/eps_d (Eq. 5.18-5.19) as a mass.
+//
+// Fidelity: `full` = thesis scale (whole chute width with side walls, thesis
+// times and steps); `slice` = a periodic strip across the width holding
+// whole texture periods, bottom only, feed scaled by width; `fast` = slice
+// with reduced particle stiffness (shear moduli x stiffness_scale, time step
+// scaled by stiffness_scale^(-2/5) like the Hertz contact time) and shorter
+// windows.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "design/design.hpp"
+#include "mesher/wall_mesh.hpp"
+
+namespace bionicwear::studies {
+
+enum class Scenario { s3_loading, s4_impact };
+enum class Fidelity { full, slice, fast };
+std::string to_string(Scenario s);
+std::string to_string(Fidelity f);
+Scenario scenario_from_string(const std::string& key, const std::string& v);
+Fidelity fidelity_from_string(const std::string& key, const std::string& v);
+
+/// Operating point and materials (thesis Tables 6.8, 7.1; SPEC §3).
+struct OperatingPoint {
+  Scenario scenario = Scenario::s3_loading;
+  double feed_kg_s = 27.78;                 ///< whole chute (100 t/h)
+  double inlet_vx_m_s = 0.2;                ///< along +x (flow)
+  double inlet_vz_m_s = -5.33;              ///< vertical (S4: -1.40)
+  double first_contact_deg = 28.36;         ///< S3: tangent angle from vertical; S4: hood tangent below horizontal
+  double factory_height_m = 0.1;            ///< factory box extent along the stream
+  double factory_depth_m = 0.04;            ///< factory box extent across the stream (in the x-z plane)
+  // particles (iron ore, Sishen)
+  std::vector<double> radii_m{0.0015, 0.0025, 0.004};
+  std::vector<double> mass_fractions{0.25, 0.35, 0.40};
+  double ore_density = 4865, ore_shear_pa = 65e9, ore_poisson = 0.24;
+  // wall (mild steel)
+  double steel_density = 7932, steel_shear_pa = 78e9, steel_poisson = 0.30;
+  double alpha_m2_n = 3.0e-13;              ///< sliding-wear coefficient
+  double eps_c_j_kg = 1.3e7, eps_d_j_kg = 2.8e7;
+  // contact pairs
+  double e_pp = 0.45, mu_pp = 0.41, mur_pp = 0.22;
+  double e_pw = 0.40, mu_pw = 0.46, mur_pw = 0.30;
+};
+OperatingPoint s3_operating_point();
+OperatingPoint s4_operating_point();
+
+/// Fidelity-dependent run settings.
+struct FidelitySettings {
+  Fidelity level = Fidelity::fast;
+  double slice_width_m = 0;       ///< 0 = full chute with sides; > 0 periodic strip (whole texture periods)
+  double sim_time_s = 4.0;
+  double window_begin_s = 1.6, window_end_s = 2.4;  ///< steady window for wear and throughput
+  double stiffness_scale = 1.0;   ///< shear moduli multiplied by this (fast: 0.01)
+  double dt_s = 0;                ///< 0 = thesis step (S3 1.5e-6, S4 1e-6) x stiffness_scale^(-2/5)
+  double max_edge_m = 0;          ///< 0 = the design's
+  double series_every_s = 0.01;   ///< time-series cadence
+};
+/// Defaults for a scenario and level (see docs/studies.md for the table).
+/// `period_m` is the texture period across the width (d0 or f0) used to
+/// size slices (0 = smooth: a default period is used).
+FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m);
+
+struct ZoneTotals {
+  std::string name;
+  double archard_m3 = 0;       ///< sliding wear volume over the window
+  double cutting_j = 0, deformation_j = 0;
+  double impact_mass_kg = 0;   ///< E_c/eps_c + E_d/eps_d over the window
+  double area_m2 = 0;
+};
+
+struct SeriesPoint {
+  double t = 0;
+  double archard_m3 = 0;       ///< cumulative, whole bottom
+  double cutting_j = 0, deformation_j = 0;
+  double outlet_kg = 0;        ///< cumulative mass through the outlet plane
+  double fn_n = 0, ft_n = 0;   ///< instantaneous total wall normal / tangential force
+  std::size_t particles = 0;
+};
+
+struct ChuteCaseResult {
+  std::vector<ZoneTotals> zones;        ///< by zone (impact, curved, outlet, sides, texture -> by s)
+  double window_s = 0;
+  double archard_m3 = 0;                ///< window, whole bottom
+  double impact_mass_kg = 0;            ///< window, whole bottom
+  double cutting_j = 0, deformation_j = 0;
+  double outlet_rate_kg_s = 0;          ///< window mean
+  double feed_rate_kg_s = 0;            ///< inserted mass rate (scaled to the slice)
+  int feed_shortfalls = 0;              ///< feed intervals where the factory box was too crowded
+  double mean_fn_n = 0, mean_ft_n = 0;  ///< window mean of total wall forces
+  double max_depth_rate_m_s = 0;        ///< max wear-depth rate (binned along s), the liner's critical spot
+  double scale_to_full = 1;             ///< full width / slice width (multiply rates by this)
+  std::vector<SeriesPoint> series;
+  mesher::WallMesh mesh;                ///< the wall
+  std::vector<double> tri_wear_m3;      ///< per triangle, window (abrasive: Archard; erosive: impact volume)
+  std::size_t max_particles = 0;
+  std::int64_t steps = 0;
+  double particle_steps = 0, wall_s = 0;
+  std::uint64_t seed = 0;
+  nlohmann::json to_json() const;       ///< without series and per-triangle data
+};
+
+/// Called now and then with (simulated time, total time, particles).
+using CaseProgress = std::function<void(double, double, std::size_t)>;
+
+/// Runs one evaluation.  Throws InputError for settings that do not fit
+/// the design, SimulationError on blow-up.
+ChuteCaseResult run_chute_case(const design::DesignParams& design, const OperatingPoint& op,
+                               const FidelitySettings& fid, std::uint64_t seed,
+                               const CaseProgress& progress = {});
+
+}  // namespace bionicwear::studies

@@ -1,0 +1,134 @@
+#include "studies/chute_objective.hpp"
+
+#include <fmt/format.h>
+
+#include "design/util/error.hpp"
+#include "design/util/metadata.hpp"
+#include "mesher/mesher.hpp"
+#include "mesher/stl_io.hpp"
+#include "optimize/evaluator.hpp"
+#include "studies/chute_case.hpp"
+
+namespace bionicwear::studies {
+namespace fs = std::filesystem;
+namespace {
+
+class ChuteEvaluator : public opt::Evaluator {
+ public:
+  ChuteEvaluator(bool abrasive, const opt::ObjectiveConfig& cfg) : abrasive_(abrasive) {
+    opt::KeyChecker& k = *cfg.keys;
+    const fs::path designs = fs::path(BIONICWEAR_DESIGNS_DIR);
+    auto resolve = [&](const std::string& key, const std::string& fallback) {
+      const std::string v = k.string(key, "");
+      if (v.empty()) return designs / fallback;
+      fs::path p(v);
+      if (p.is_relative()) p = cfg.study_dir / p;
+      if (!fs::exists(p)) throw bad_value(k.path(key), "'" + v + "'", "design file not found (" + p.string() + ")");
+      return p;
+    };
+    base_ = design::load_design_params(resolve("design", abrasive ? "abrasive_g2.toml" : "erosive_g2.toml"));
+    smooth_ = design::load_design_params(resolve("smooth", abrasive ? "loading_smooth.toml" : "impact_smooth.toml"));
+    const auto want = abrasive ? design::TextureModel::abrasive : design::TextureModel::erosive;
+    if (base_.texture.model != want)
+      throw bad_value(k.path("design"), design::to_string(base_.texture.model),
+                      fmt::format("the base design of {} must have a {} texture", cfg.name, design::to_string(want)));
+    op_ = abrasive ? s3_operating_point() : s4_operating_point();
+    level_ = fidelity_from_string(k.path("fidelity"), k.string("fidelity", "fast"));
+    metric_ = k.string("metric", "volume");
+    if (metric_ != "volume" && metric_ != "rate")
+      throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate");
+    ovr_ = default_fidelity(op_.scenario, level_, 0);
+    ovr_.sim_time_s = k.number("sim_time_s", ovr_.sim_time_s);
+    auto w = k.numbers("window_s", {ovr_.window_begin_s, ovr_.window_end_s});
+    if (w.size() != 2) throw bad_value(k.path("window_s"), w.size(), "needs [begin, end] in seconds");
+    ovr_.window_begin_s = w[0];
+    ovr_.window_end_s = w[1];
+    ovr_.stiffness_scale = k.number("stiffness_scale", ovr_.stiffness_scale);
+    slice_override_m_ = k.number("slice_width_mm", 0.0) * 1e-3;
+    ovr_.max_edge_m = k.number("max_edge_mm", 0.0) * 1e-3;
+    for (const auto& v : cfg.variables) {
+      const auto allowed = allowed_variables();
+      if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
+        throw bad_value("variables." + v, v, fmt::format("{} varies {}", cfg.name, fmt::join(allowed, ", ")));
+    }
+  }
+
+  opt::Evaluation evaluate(const opt::Candidate& c, std::uint64_t seed, int) override {
+    design::DesignParams p = base_;
+    for (const auto& [name, value] : c.x) design::set_parameter(p, name, value);
+    return run(p, seed);
+  }
+  opt::Evaluation evaluate_baseline(std::uint64_t seed, int) override { return run(smooth_, seed); }
+
+  std::string key() const override {
+    return fmt::format("chute:{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_),
+                       metric_, ovr_.sim_time_s, ovr_.window_begin_s, ovr_.window_end_s, ovr_.stiffness_scale,
+                       slice_override_m_, design::design_to_toml(base_), kVersionForKey());
+  }
+  bool needs_feasible_design() const override { return true; }
+  std::vector<std::string> allowed_variables() const override {
+    if (abrasive_) return {"a0", "b0", "c0", "d0"};
+    return {"e0", "f0", "g0", "h0", "i0", "j0"};
+  }
+  opt::DesignExport design_export() const override {
+    const design::DesignParams base = base_;
+    return [base](const opt::Candidate& c, const fs::path& stl) {
+      design::DesignParams p = base;
+      for (const auto& [name, value] : c.x) design::set_parameter(p, name, value);
+      const design::Design d = design::build_design(p);
+      const mesher::WallMesh solid = mesher::build_solid(d);
+      const mesher::SolidCheck chk = mesher::check_solid(solid);
+      if (!chk.ok()) throw std::runtime_error("liner solid failed the CGAL checks: " + chk.problem);
+      mesher::write_stl(solid, stl);
+    };
+  }
+
+ private:
+  static std::string kVersionForKey() { return run_metadata()["version"].get<std::string>(); }
+
+  opt::Evaluation run(const design::DesignParams& p, std::uint64_t seed) {
+    const double period = p.texture.model == design::TextureModel::abrasive ? p.texture.abrasive.d0_m
+                          : p.texture.model == design::TextureModel::erosive ? p.texture.erosive.f0_m
+                                                                              : (abrasive_ ? base_.texture.abrasive.d0_m
+                                                                                           : base_.texture.erosive.f0_m);
+    FidelitySettings f = default_fidelity(op_.scenario, level_, period);
+    f.sim_time_s = ovr_.sim_time_s;
+    f.window_begin_s = ovr_.window_begin_s;
+    f.window_end_s = ovr_.window_end_s;
+    f.stiffness_scale = ovr_.stiffness_scale;
+    f.max_edge_m = ovr_.max_edge_m;
+    if (slice_override_m_ > 0) f.slice_width_m = slice_override_m_;
+    const ChuteCaseResult r = run_chute_case(p, op_, f, seed);
+    opt::Evaluation e;
+    double v = abrasive_ ? r.archard_m3 : r.impact_mass_kg / op_.steel_density;
+    v *= r.scale_to_full;
+    if (metric_ == "rate") v /= r.window_s;
+    e.objective = v;
+    e.throughput = r.outlet_rate_kg_s * r.scale_to_full;
+    e.ok = std::isfinite(v) && v >= 0;
+    if (!e.ok) e.error = "non-finite wear";
+    e.extra = r.to_json();
+    return e;
+  }
+
+  bool abrasive_;
+  design::DesignParams base_, smooth_;
+  OperatingPoint op_;
+  Fidelity level_ = Fidelity::fast;
+  std::string metric_;
+  FidelitySettings ovr_;
+  double slice_override_m_ = 0;
+};
+
+}  // namespace
+
+void register_chute_objectives() {
+  opt::register_objective({"chute:abrasive",
+                           "DEM Archard wear of the S3 loading chute with a semi-ellipsoid texture (a0-d0)",
+                           [](const opt::ObjectiveConfig& c) { return std::make_unique<ChuteEvaluator>(true, c); }});
+  opt::register_objective({"chute:erosive",
+                           "DEM impact wear of the S4 impact chute with a spike-ridge texture (e0-j0)",
+                           [](const opt::ObjectiveConfig& c) { return std::make_unique<ChuteEvaluator>(false, c); }});
+}
+
+}  // namespace bionicwear::studies

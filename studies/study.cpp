@@ -1,0 +1,732 @@
+#include "studies/study.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "design/util/atomic_file.hpp"
+#include "design/util/error.hpp"
+#include "design/util/gnuplot.hpp"
+#include "design/util/metadata.hpp"
+#include "design/util/progress.hpp"
+#include "mesher/mesher.hpp"
+#include "mesher/stl_io.hpp"
+#include "mesher/vtk_io.hpp"
+#include "optimize/evaluator.hpp"
+
+namespace bionicwear::studies {
+namespace fs = std::filesystem;
+using opt::KeyChecker;
+
+std::optional<double> thesis_reduction_percent(const std::string& n) {
+  static const std::map<std::string, double> table = {
+      {"abrasive_g2", 30.7},    {"abrasive_a0_g1", 43.0}, {"abrasive_b0_g4", 63.0}, {"abrasive_c0_g1", 37.0},
+      {"abrasive_d0_g1", 38.0}, {"erosive_g2", 22.0},     {"erosive_h0_g3", 24.0},  {"erosive_h0_g4", 24.0},
+      {"erosive_i0_g1", 24.0},  {"erosive_j0_g4", 26.0},
+  };
+  auto it = table.find(n);
+  if (it == table.end()) return std::nullopt;
+  return it->second;
+}
+
+namespace {
+
+double texture_period(const design::DesignParams& d) {
+  using design::TextureModel;
+  if (d.texture.model == TextureModel::abrasive) return d.texture.abrasive.d0_m;
+  if (d.texture.model == TextureModel::erosive) return d.texture.erosive.f0_m;
+  return 0;
+}
+
+StudyDesign read_design(const fs::path& base, const std::string& rel, const std::string& key) {
+  StudyDesign d;
+  d.path = fs::path(rel).is_absolute() ? fs::path(rel) : base / rel;
+  if (!fs::exists(d.path)) throw bad_value(key, "'" + rel + "'", "design file not found (" + d.path.string() + ")");
+  d.params = design::load_design_params(d.path);
+  d.name = d.params.name.empty() ? d.path.stem().string() : d.params.name;
+  return d;
+}
+
+void read_fidelity_table(KeyChecker& k, FidelitySettings& f) {
+  f.sim_time_s = k.number("sim_time_s", f.sim_time_s);
+  auto w = k.numbers("window_s", {f.window_begin_s, f.window_end_s});
+  if (w.size() != 2) throw bad_value(k.path("window_s"), w.size(), "needs [begin, end] in seconds");
+  f.window_begin_s = w[0];
+  f.window_end_s = w[1];
+  f.stiffness_scale = k.number("stiffness_scale", f.stiffness_scale);
+  if (auto sw = k.number("slice_width_mm")) f.slice_width_m = *sw * 1e-3;
+  f.dt_s = k.number("dt_s", f.dt_s);
+  if (auto me = k.number("max_edge_mm")) f.max_edge_m = *me * 1e-3;
+  f.series_every_s = k.number("series_every_s", f.series_every_s);
+}
+
+struct Stats {
+  double mean = 0, se = std::nan("");  ///< mean and its standard error (NaN for one sample)
+  int n = 0;
+};
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / s.n;
+  if (s.n > 1) {
+    double ss = 0;
+    for (double x : v) ss += (x - s.mean) * (x - s.mean);
+    s.se = std::sqrt(ss / (s.n - 1) / s.n);
+  }
+  return s;
+}
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+std::string pm(double mean, double se, const char* f = "{:.3g}") {
+  std::string s = fmt::format(fmt::runtime(f), mean);
+  if (std::isfinite(se)) s += " ± " + fmt::format(fmt::runtime(f), se);
+  return s;
+}
+
+/// The study's objective value for one case: S3 Archard volume, S4 impact
+/// wear volume (mass / rho_steel), both over the window, scaled to the full
+/// chute width.
+double wear_volume(const StudySpec& s, const ChuteCaseResult& r, double lambda = 0) {
+  if (s.scenario == Scenario::s3_loading) return r.archard_m3 * r.scale_to_full;
+  double mass = r.impact_mass_kg;
+  if (lambda > 0) mass = (r.cutting_j / (lambda * s.op.eps_d_j_kg) + r.deformation_j / s.op.eps_d_j_kg);
+  return mass / s.op.steel_density * r.scale_to_full;
+}
+
+struct CaseRun {
+  std::string design;
+  Fidelity level;
+  std::uint64_t seed;
+  ChuteCaseResult result;
+  fs::path dir;
+};
+
+std::string series_csv(const ChuteCaseResult& r) {
+  std::string s = "t_s,archard_m3,cutting_J,deformation_J,outlet_kg,normal_force_N,tangential_force_N,particles\n";
+  for (const auto& p : r.series)
+    s += fmt::format("{:.6g},{:.10g},{:.10g},{:.10g},{:.10g},{:.6g},{:.6g},{}\n", p.t, p.archard_m3, p.cutting_j,
+                     p.deformation_j, p.outlet_kg, p.fn_n, p.ft_n, p.particles);
+  return s;
+}
+
+std::string wear_map_csv(const ChuteCaseResult& r) {
+  std::string s = "s_m,w_m,wear_depth_m,triangle_area_m2\n";
+  const auto& m = r.mesh;
+  if (m.surface_coords.empty()) return s;
+  for (size_t t = 0; t < m.num_triangles(); ++t) {
+    double cs = 0, cw = 0;
+    for (int k = 0; k < 3; ++k) {
+      cs += m.surface_coords[m.triangles[t][static_cast<size_t>(k)]][0] / 3;
+      cw += m.surface_coords[m.triangles[t][static_cast<size_t>(k)]][1] / 3;
+    }
+    const auto& a = m.vertices[m.triangles[t][0]];
+    const auto& b = m.vertices[m.triangles[t][1]];
+    const auto& c = m.vertices[m.triangles[t][2]];
+    const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+    const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+    const double area = 0.5 * std::sqrt(std::pow(uy * vz - uz * vy, 2) + std::pow(uz * vx - ux * vz, 2) +
+                                        std::pow(ux * vy - uy * vx, 2));
+    s += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g}\n", cs, cw, area > 0 ? r.tri_wear_m3[t] / area : 0.0, area);
+  }
+  return s;
+}
+
+nlohmann::json case_config(const StudySpec& s, const design::DesignParams& d, const FidelitySettings& f,
+                           std::uint64_t seed) {
+  return {{"design", design::design_to_toml(d)},
+          {"scenario", to_string(s.scenario)},
+          {"fidelity", {{"level", to_string(f.level)},
+                        {"slice_width_m", f.slice_width_m},
+                        {"sim_time_s", f.sim_time_s},
+                        {"window_s", {f.window_begin_s, f.window_end_s}},
+                        {"stiffness_scale", f.stiffness_scale},
+                        {"dt_s", f.dt_s},
+                        {"max_edge_m", f.max_edge_m}}},
+          {"operating", s.resolved.value("operating", nlohmann::json::object())},
+          {"seed", seed},
+          {"version", run_metadata()["version"]}};
+}
+
+}  // namespace
+
+FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const design::DesignParams& d) {
+  double period = texture_period(d);
+  if (period <= 0 && !s.designs.empty()) period = texture_period(s.designs.front().params);
+  FidelitySettings f = default_fidelity(s.scenario, level, period);
+  auto it = s.fidelity_overrides.find(level);
+  if (it != s.fidelity_overrides.end()) {
+    const FidelitySettings& o = it->second;
+    f.sim_time_s = o.sim_time_s;
+    f.window_begin_s = o.window_begin_s;
+    f.window_end_s = o.window_end_s;
+    f.stiffness_scale = o.stiffness_scale;
+    if (o.slice_width_m > 0) f.slice_width_m = o.slice_width_m;
+    f.dt_s = o.dt_s;
+    f.max_edge_m = o.max_edge_m;
+    f.series_every_s = o.series_every_s;
+  }
+  return f;
+}
+
+StudySpec study_from_toml_text(const std::string& text, const fs::path& base, const std::string& source,
+                               const std::optional<Fidelity>& fidelity_override) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: TOML parse error at line {}: {}", source, e.source().begin.line,
+                                 e.description()));
+  }
+  for (auto&& [k, v] : root) {
+    const std::string key(k.str());
+    if (key != "study" && key != "operating" && key != "fidelity")
+      throw bad_value(std::string(key), opt::toml_text(&v), "unknown section (known: study, operating, fidelity)");
+  }
+  StudySpec s;
+  KeyChecker st(root["study"].as_table(), "study");
+  s.name = st.string("name", fs::path(source).stem().string());
+  s.scenario = scenario_from_string("study.scenario", st.string("scenario", "s3"));
+  const std::string kind = st.string("kind", "compare");
+  if (kind == "compare") s.kind = StudyKind::compare;
+  else if (kind == "sensitivity") s.kind = StudyKind::sensitivity;
+  else if (kind == "validation") s.kind = StudyKind::validation;
+  else throw bad_value("study.kind", "'" + kind + "'", "one of compare, sensitivity, validation");
+  s.op = s.scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point();
+  const std::string smooth = st.string("smooth", "");
+  if (smooth.empty()) throw InputError("study.smooth: missing (the smooth reference design file)");
+  s.smooth = read_design(base, smooth, "study.smooth");
+  if (const toml::node* n = st.get("designs")) {
+    const toml::array* a = n->as_array();
+    if (!a) throw bad_value("study.designs", opt::toml_text(n), "must be an array of design file paths");
+    for (size_t i = 0; i < a->size(); ++i) {
+      auto p = (*a)[i].value<std::string>();
+      if (!p) throw bad_value(fmt::format("study.designs[{}]", i), opt::toml_text(&(*a)[i]), "must be a path string");
+      s.designs.push_back(read_design(base, *p, fmt::format("study.designs[{}]", i)));
+    }
+  }
+  if (s.designs.empty()) throw InputError("study.designs: missing or empty (at least one bionic design file)");
+  std::vector<double> seeds = st.numbers("seeds", {1});
+  s.seeds.clear();
+  for (double v : seeds) {
+    require(v >= 0 && v == std::floor(v), "study.seeds", v, "seeds are non-negative integers");
+    s.seeds.push_back(static_cast<std::uint64_t>(v));
+  }
+  if (s.seeds.empty()) throw InputError("study.seeds: empty (at least one seed)");
+  s.fidelity = fidelity_override ? *fidelity_override
+                                 : fidelity_from_string("study.fidelity", st.string("fidelity", "fast"));
+  if (const toml::node* n = st.get("fidelities")) {
+    const toml::array* a = n->as_array();
+    if (!a) throw bad_value("study.fidelities", opt::toml_text(n), "must be an array such as [\"fast\", \"slice\"]");
+    for (auto& e : *a) s.fidelities.push_back(fidelity_from_string("study.fidelities", e.value_or(std::string())));
+  }
+  if (s.kind == StudyKind::validation && s.fidelities.size() < 2)
+    throw bad_value("study.fidelities", s.fidelities.size(), "validation needs at least two levels");
+  s.parameter = st.string("parameter", "");
+  if (!s.parameter.empty()) design::get_parameter(s.smooth.params, s.parameter);  // validates the name
+  s.liner_thickness_m = st.number("liner_thickness_mm", 20.0) * 1e-3;
+  require(s.liner_thickness_m > 0, "study.liner_thickness_mm", s.liner_thickness_m * 1e3, "must be > 0");
+  s.lambdas = st.numbers("lambda", {});
+  for (double l : s.lambdas) require(l > 0, "study.lambda", l, "eps_c/eps_d must be > 0");
+  s.write_stl = st.boolean("write_stl", true);
+  s.write_vtk = st.boolean("write_vtk", true);
+  st.finish();
+
+  OperatingPoint& op = s.op;
+  KeyChecker ok(root["operating"].as_table(), "operating");
+  op.feed_kg_s = ok.number("feed_kg_s", op.feed_kg_s);
+  auto v = ok.numbers("inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s});
+  if (v.size() != 2) throw bad_value("operating.inlet_velocity_m_s", v.size(), "needs [horizontal, vertical] in m/s");
+  op.inlet_vx_m_s = v[0];
+  op.inlet_vz_m_s = v[1];
+  op.first_contact_deg = ok.number("first_contact_deg", op.first_contact_deg);
+  op.factory_height_m = ok.number("factory_height_mm", op.factory_height_m * 1e3) * 1e-3;
+  op.factory_depth_m = ok.number("factory_depth_mm", op.factory_depth_m * 1e3) * 1e-3;
+  auto radii = ok.numbers("radii_mm", {1.5, 2.5, 4.0});
+  op.radii_m.clear();
+  for (double r : radii) {
+    require(r > 0, "operating.radii_mm", r, "radii must be > 0 (mm)");
+    op.radii_m.push_back(r * 1e-3);
+  }
+  op.mass_fractions = ok.numbers("mass_fractions", op.mass_fractions);
+  if (op.mass_fractions.size() != op.radii_m.size())
+    throw bad_value("operating.mass_fractions", op.mass_fractions.size(),
+                    fmt::format("needs one fraction per radius ({})", op.radii_m.size()));
+  double fsum = 0;
+  for (double f : op.mass_fractions) {
+    require(f >= 0, "operating.mass_fractions", f, "fractions must be >= 0");
+    fsum += f;
+  }
+  require(std::abs(fsum - 1) < 1e-6, "operating.mass_fractions", fsum, "must sum to 1");
+  op.alpha_m2_n = ok.number("alpha_m2_N", op.alpha_m2_n);
+  op.eps_c_j_kg = ok.number("eps_c_J_kg", op.eps_c_j_kg);
+  op.eps_d_j_kg = ok.number("eps_d_J_kg", op.eps_d_j_kg);
+  op.ore_density = ok.number("ore_density_kg_m3", op.ore_density);
+  op.ore_shear_pa = ok.number("ore_shear_modulus_Pa", op.ore_shear_pa);
+  op.ore_poisson = ok.number("ore_poisson", op.ore_poisson);
+  op.e_pp = ok.number("restitution_pp", op.e_pp);
+  op.mu_pp = ok.number("friction_pp", op.mu_pp);
+  op.mur_pp = ok.number("rolling_friction_pp", op.mur_pp);
+  op.e_pw = ok.number("restitution_pw", op.e_pw);
+  op.mu_pw = ok.number("friction_pw", op.mu_pw);
+  op.mur_pw = ok.number("rolling_friction_pw", op.mur_pw);
+  ok.finish();
+  require(op.feed_kg_s > 0, "operating.feed_kg_s", op.feed_kg_s, "must be > 0 (kg/s)");
+  require(op.alpha_m2_n > 0, "operating.alpha_m2_N", op.alpha_m2_n, "must be > 0 (m^2/N)");
+  require(op.eps_c_j_kg > 0, "operating.eps_c_J_kg", op.eps_c_j_kg, "must be > 0 (J/kg)");
+  require(op.eps_d_j_kg > 0, "operating.eps_d_J_kg", op.eps_d_j_kg, "must be > 0 (J/kg)");
+  require(op.e_pp > 0 && op.e_pp <= 1, "operating.restitution_pp", op.e_pp, "must be in (0, 1]");
+  require(op.e_pw > 0 && op.e_pw <= 1, "operating.restitution_pw", op.e_pw, "must be in (0, 1]");
+
+  if (const toml::table* ft = root["fidelity"].as_table()) {
+    for (auto&& [k, node] : *ft) {
+      const std::string level(k.str());
+      const Fidelity f = fidelity_from_string("fidelity." + level, level);
+      FidelitySettings fs = default_fidelity(s.scenario, f, 0);
+      KeyChecker fk(node.as_table(), "fidelity." + level);
+      read_fidelity_table(fk, fs);
+      fk.finish();
+      s.fidelity_overrides[f] = fs;
+    }
+  }
+
+  // Resolved configuration for provenance.
+  nlohmann::json designs = nlohmann::json::array();
+  for (const auto& d : s.designs) designs.push_back({{"name", d.name}, {"path", d.path.string()}});
+  s.resolved = {{"name", s.name},
+                {"kind", kind},
+                {"scenario", to_string(s.scenario)},
+                {"smooth", {{"name", s.smooth.name}, {"path", s.smooth.path.string()}}},
+                {"designs", designs},
+                {"seeds", s.seeds},
+                {"fidelity", to_string(s.fidelity)},
+                {"parameter", s.parameter},
+                {"liner_thickness_m", s.liner_thickness_m},
+                {"lambda", s.lambdas},
+                {"operating",
+                 {{"feed_kg_s", op.feed_kg_s},
+                  {"inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s}},
+                  {"first_contact_deg", op.first_contact_deg},
+                  {"factory_height_m", op.factory_height_m},
+                  {"factory_depth_m", op.factory_depth_m},
+                  {"radii_m", op.radii_m},
+                  {"mass_fractions", op.mass_fractions},
+                  {"ore", {op.ore_density, op.ore_shear_pa, op.ore_poisson}},
+                  {"steel", {op.steel_density, op.steel_shear_pa, op.steel_poisson}},
+                  {"alpha_m2_N", op.alpha_m2_n},
+                  {"eps_c_J_kg", op.eps_c_j_kg},
+                  {"eps_d_J_kg", op.eps_d_j_kg},
+                  {"pp", {op.e_pp, op.mu_pp, op.mur_pp}},
+                  {"pw", {op.e_pw, op.mu_pw, op.mur_pw}}}}};
+  return s;
+}
+
+StudySpec load_study(const fs::path& path, const std::optional<Fidelity>& fidelity_override) {
+  std::ifstream in(path);
+  if (!in) throw bad_value("study", "'" + path.string() + "'", "file not found or unreadable");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return study_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override);
+}
+
+namespace {
+
+/// Runs (or reads back) one case.
+CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::uint64_t seed, const fs::path& out,
+                 const StudyOptions& opts, int index, int total) {
+  CaseRun cr;
+  cr.design = d.name;
+  cr.level = level;
+  cr.seed = seed;
+  cr.dir = out / "cases" / fmt::format("{}_{}_seed{}", d.name, to_string(level), seed);
+  const FidelitySettings f = resolve_fidelity(s, level, d.params);
+  const nlohmann::json cfg = case_config(s, d.params, f, seed);
+  const fs::path rj = cr.dir / "result.json";
+  // The per-triangle data and series are needed for plots: rerun unless
+  // everything is on disk.  (Read-back keeps the scalar results only.)
+  if (fs::exists(rj)) {
+    std::ifstream in(rj);
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded() && j.value("config", nlohmann::json()) == cfg) {
+      ChuteCaseResult& r = cr.result;
+      const auto& rr = j["result"];
+      r.window_s = rr["window_s"];
+      r.archard_m3 = rr["archard_m3"];
+      r.impact_mass_kg = rr["impact_mass_kg"];
+      r.cutting_j = rr["cutting_J"];
+      r.deformation_j = rr["deformation_J"];
+      r.outlet_rate_kg_s = rr["outlet_rate_kg_s"];
+      r.feed_rate_kg_s = rr["feed_rate_kg_s"];
+      r.mean_fn_n = rr["mean_normal_force_N"];
+      r.mean_ft_n = rr["mean_tangential_force_N"];
+      r.max_depth_rate_m_s = rr["max_depth_rate_m_s"];
+      r.scale_to_full = rr["scale_to_full"];
+      r.wall_s = rr["wall_s"];
+      r.particle_steps = rr["particle_steps"];
+      r.seed = seed;
+      for (const auto& z : rr["zones"]) {
+        ZoneTotals zt;
+        zt.name = z["zone"];
+        zt.archard_m3 = z["archard_m3"];
+        zt.cutting_j = z["cutting_J"];
+        zt.deformation_j = z["deformation_J"];
+        zt.impact_mass_kg = z["impact_mass_kg"];
+        zt.area_m2 = z["area_m2"];
+        r.zones.push_back(zt);
+      }
+      if (!opts.quiet) fmt::print(stderr, "[{}/{}] {} {} seed {}: read back from {}\n", index, total, d.name,
+                                  to_string(level), seed, rj.string());
+      return cr;
+    }
+  }
+  Progress bar(fmt::format("[{}/{}] {} {} seed {}", index, total, d.name, to_string(level), seed), f.sim_time_s,
+               opts.progress);
+  cr.result = run_chute_case(d.params, s.op, f, seed, [&](double t, double, size_t n) {
+    bar.update(t, fmt::format("t={:.3f}s {} particles", t, n));
+  });
+  bar.finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
+  if (!opts.quiet && !bar.enabled())
+    fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s\n", index, total, d.name,
+               to_string(level), seed, cr.result.wall_s, cr.result.particle_steps / cr.result.wall_s);
+  fs::create_directories(cr.dir);
+  write_file_atomic(cr.dir / "series.csv", series_csv(cr.result));
+  write_file_atomic(cr.dir / "wear_map.csv", wear_map_csv(cr.result));
+  if (s.write_vtk) {
+    std::vector<double> depth(cr.result.mesh.num_triangles());
+    for (size_t t = 0; t < depth.size(); ++t) depth[t] = cr.result.tri_wear_m3[t];
+    mesher::write_vtp(cr.dir / "wall.vtp", cr.result.mesh, {{"wear_volume_m3", depth}});
+  }
+  nlohmann::json j = {{"config", cfg}, {"result", cr.result.to_json()}, {"metadata", run_metadata()}};
+  write_file_atomic(rj, j.dump(2));
+  return cr;
+}
+
+struct DesignSummary {
+  std::string name;
+  double x = std::nan("");  ///< sensitivity parameter value
+  Stats wear, outlet, fn, ft, depth_rate;
+  std::vector<double> per_seed_wear, per_seed_outlet;
+  std::vector<std::pair<std::string, Stats>> zone_rates;  ///< m3/s scaled to full width
+  nlohmann::json to_json(const StudySpec& s) const {
+    nlohmann::json zr = nlohmann::json::object();
+    for (const auto& [z, st] : zone_rates) zr[z] = {{"rate_m3_s", st.mean}, {"se", jnum(st.se)}};
+    return {{"name", name},
+            {"wear_volume_m3", wear.mean},
+            {"wear_volume_se_m3", jnum(wear.se)},
+            {"wear_mass_kg", wear.mean * s.op.steel_density},
+            {"per_seed_wear_volume_m3", per_seed_wear},
+            {"outlet_rate_kg_s", outlet.mean},
+            {"outlet_rate_se_kg_s", jnum(outlet.se)},
+            {"mean_normal_force_N", fn.mean},
+            {"mean_tangential_force_N", ft.mean},
+            {"max_depth_rate_m_s", depth_rate.mean},
+            {"service_life_h",
+             depth_rate.mean > 0 ? jnum(s.liner_thickness_m / depth_rate.mean / 3600.0) : nlohmann::json(nullptr)},
+            {"zone_rates", zr}};
+  }
+};
+
+DesignSummary summarise(const StudySpec& s, const std::string& name, const std::vector<const CaseRun*>& runs) {
+  DesignSummary d;
+  d.name = name;
+  std::vector<double> out, fn, ft, dr;
+  std::map<std::string, std::vector<double>> zr;
+  for (const CaseRun* r : runs) {
+    const ChuteCaseResult& x = r->result;
+    d.per_seed_wear.push_back(wear_volume(s, x));
+    d.per_seed_outlet.push_back(x.outlet_rate_kg_s * x.scale_to_full);
+    fn.push_back(x.mean_fn_n * x.scale_to_full);
+    ft.push_back(x.mean_ft_n * x.scale_to_full);
+    dr.push_back(x.max_depth_rate_m_s);
+    for (const auto& z : x.zones) {
+      const double v = s.scenario == Scenario::s3_loading ? z.archard_m3 : z.impact_mass_kg / s.op.steel_density;
+      zr[z.name].push_back(x.window_s > 0 ? v / x.window_s * x.scale_to_full : 0.0);
+    }
+  }
+  d.wear = stats(d.per_seed_wear);
+  d.outlet = stats(d.per_seed_outlet);
+  d.fn = stats(fn);
+  d.ft = stats(ft);
+  d.depth_rate = stats(dr);
+  for (auto& [z, v] : zr) d.zone_rates.emplace_back(z, stats(v));
+  return d;
+}
+
+/// Paired (common random numbers) reduction % per seed: 100 (1 - B_i / S_i).
+Stats paired_reduction(const DesignSummary& smooth, const DesignSummary& b) {
+  std::vector<double> r;
+  for (size_t i = 0; i < std::min(smooth.per_seed_wear.size(), b.per_seed_wear.size()); ++i)
+    if (smooth.per_seed_wear[i] > 0) r.push_back(100.0 * (1.0 - b.per_seed_wear[i] / smooth.per_seed_wear[i]));
+  return stats(r);
+}
+Stats paired_ratio(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i)
+    if (a[i] > 0) r.push_back(b[i] / a[i]);
+  return stats(r);
+}
+
+void write_plots(const StudySpec& s, const fs::path& out, const std::vector<CaseRun>& runs,
+                 const std::vector<DesignSummary>& sums, std::vector<std::string>& warnings) {
+  const bool s3 = s.scenario == Scenario::s3_loading;
+  // wear vs time and mass flow: the first seed of each design at the study level
+  std::string wear_plot, flow_plot;
+  int k = 0;
+  for (const auto& r : runs) {
+    if (r.seed != s.seeds.front() || r.level != s.fidelity || r.result.series.empty()) continue;
+    const std::string f = fs::relative(r.dir / "series.csv", out).string();
+    const std::string col = s3 ? "($2*" + fmt::format("{}", r.result.scale_to_full) + ")"
+                               : fmt::format("(($3/{}+$4/{})/{}*{})", s.op.eps_c_j_kg, s.op.eps_d_j_kg,
+                                             s.op.steel_density, r.result.scale_to_full);
+    wear_plot += fmt::format("{}'{}' using 1:{} with lines lw 2 title '{}'", k ? ", " : "", f, col, r.design);
+    flow_plot += fmt::format("{}'{}' using 1:($5*{}) with lines lw 2 title '{}'", k ? ", " : "", f,
+                             r.result.scale_to_full, r.design);
+    ++k;
+  }
+  if (k == 0) return;
+  std::string gp;
+  for (const char* term : {"pngcairo size 900,600", "svg size 900,600"}) {
+    const std::string ext = std::string(term).substr(0, 3) == "png" ? "png" : "svg";
+    gp += fmt::format("set terminal {}\nset datafile separator ','\nset key left top\nset grid\n", term);
+    gp += fmt::format("set output 'wear_vs_time.{}'\nset xlabel 'time (s)'\nset ylabel '{} (m^3, full width)'\n"
+                      "set title '{}: cumulative wear (window {:.2f}-{:.2f} s)'\nplot {}\n",
+                      ext, s3 ? "Archard wear volume" : "impact wear volume", s.name,
+                      resolve_fidelity(s, s.fidelity, s.smooth.params).window_begin_s,
+                      resolve_fidelity(s, s.fidelity, s.smooth.params).window_end_s, wear_plot);
+    gp += fmt::format("set output 'outlet_mass.{}'\nset ylabel 'cumulative outlet mass (kg, full width)'\n"
+                      "set title '{}: mass through the outlet (slope = throughput)'\nplot {}\n",
+                      ext, s.name, flow_plot);
+  }
+  // wear vs parameter (sensitivity)
+  if (s.kind == StudyKind::sensitivity && !s.parameter.empty()) {
+    std::string dat = "# x wear_m3 se smooth_m3\n";
+    for (size_t i = 1; i < sums.size(); ++i)
+      dat += fmt::format("{} {} {} {}\n", sums[i].x, sums[i].wear.mean,
+                         std::isfinite(sums[i].wear.se) ? sums[i].wear.se : 0.0, sums[0].wear.mean);
+    write_file_atomic(out / "sensitivity.dat", dat);
+    for (const char* ext : {"png", "svg"}) {
+      gp += fmt::format("set terminal {} size 900,600\nset datafile separator whitespace\nset output 'sensitivity.{}'\n"
+                        "set xlabel '{} (mm)'\nset ylabel 'wear volume over the window (m^3)'\n"
+                        "set title '{}: wear vs {}'\nset yrange [0:*]\n"
+                        "plot 'sensitivity.dat' using 1:2:3 with yerrorlines lw 2 title 'bionic', "
+                        "'sensitivity.dat' using 1:4 with lines dt 2 lw 2 title 'smooth'\nset yrange [*:*]\n",
+                        std::string(ext) == "png" ? "pngcairo" : "svg", ext, s.parameter, s.name, s.parameter);
+    }
+  }
+  // wear maps: smooth and the first bionic design
+  for (const auto& r : runs) {
+    if (r.seed != s.seeds.front() || r.level != s.fidelity) continue;
+    if (r.design != s.smooth.name && r.design != s.designs.front().name) continue;
+    const std::string f = fs::relative(r.dir / "wear_map.csv", out).string();
+    gp += fmt::format(
+        "set terminal pngcairo size 1100,500\nset datafile separator ','\nset output 'wear_map_{}.png'\n"
+        "set xlabel 's along the flow (m)'\nset ylabel 'w across (m)'\nset cblabel 'wear depth (m)'\n"
+        "set title '{}: wear depth over the window'\nset palette rgb 33,13,10\n"
+        "plot '{}' every ::1 using 1:2:3 with points pt 5 ps 0.3 palette notitle\n",
+        r.design, r.design, f);
+  }
+  std::string warn;
+  if (!run_gnuplot_script(out, "plots.gp", gp, &warn)) warnings.push_back(warn);
+}
+
+}  // namespace
+
+nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOptions& opts) {
+  fs::create_directories(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Fidelity> levels = s.kind == StudyKind::validation ? s.fidelities : std::vector<Fidelity>{s.fidelity};
+  std::vector<const StudyDesign*> designs{&s.smooth};
+  for (const auto& d : s.designs) designs.push_back(&d);
+  const int total = static_cast<int>(levels.size() * designs.size() * s.seeds.size());
+  std::vector<CaseRun> runs;
+  runs.reserve(static_cast<size_t>(total));
+  int index = 0;
+  for (Fidelity level : levels)
+    for (const StudyDesign* d : designs)
+      for (std::uint64_t seed : s.seeds) runs.push_back(run_case(s, *d, level, seed, out, opts, ++index, total));
+
+  std::vector<std::string> warnings;
+  // STL of every design (closed liner solid, CGAL-checked).
+  if (s.write_stl) {
+    for (const StudyDesign* d : designs) {
+      try {
+        design::Design dd = design::build_design(d->params);
+        mesher::WallMesh solid = mesher::build_solid(dd);
+        mesher::SolidCheck chk = mesher::check_solid(solid);
+        if (!chk.ok()) {
+          warnings.push_back(fmt::format("{}: liner solid failed the checks ({}); STL not written", d->name,
+                                         chk.problem));
+          continue;
+        }
+        mesher::write_stl(solid, out / "stl" / (d->name + ".stl"));
+      } catch (const std::exception& e) {
+        warnings.push_back(fmt::format("{}: STL export failed: {}", d->name, e.what()));
+      }
+    }
+  }
+
+  nlohmann::json summary;
+  summary["study"] = s.name;
+  summary["scenario"] = to_string(s.scenario);
+  summary["kind"] = s.resolved["kind"];
+  summary["fidelity"] = to_string(s.fidelity);
+  summary["seeds"] = s.seeds;
+  summary["metric"] = s.scenario == Scenario::s3_loading
+                          ? "Archard sliding wear volume over the steady window, scaled to the full chute width (m^3)"
+                          : "impact wear volume (E_c/eps_c + E_d/eps_d) / rho_steel over the steady window, "
+                            "scaled to the full chute width (m^3); the thesis's 'm^3' is this mass in kg";
+  nlohmann::json levels_json = nlohmann::json::array();
+  std::string report;
+  report += fmt::format("# bionicwear study `{}`\n\n", s.name);
+  report += fmt::format("Scenario **{}**, kind **{}**, seeds {}, bionicwear {}.\n\n",
+                        s.scenario == Scenario::s3_loading ? "S3 loading chute (abrasive)" : "S4 impact chute (erosive)",
+                        s.resolved["kind"].get<std::string>(), fmt::join(s.seeds, ", "), version_string());
+  report += "Metric: " + summary["metric"].get<std::string>() + ".\n\n";
+
+  for (Fidelity level : levels) {
+    std::vector<DesignSummary> sums;
+    for (const StudyDesign* d : designs) {
+      std::vector<const CaseRun*> rs;
+      for (const auto& r : runs)
+        if (r.design == d->name && r.level == level) rs.push_back(&r);
+      DesignSummary ds = summarise(s, d->name, rs);
+      if (!s.parameter.empty()) ds.x = design::get_parameter(d->params, s.parameter);
+      sums.push_back(std::move(ds));
+    }
+    const FidelitySettings fset = resolve_fidelity(s, level, s.smooth.params);
+    nlohmann::json lj;
+    lj["fidelity"] = to_string(level);
+    lj["settings"] = {{"slice_width_m", fset.slice_width_m},
+                      {"sim_time_s", fset.sim_time_s},
+                      {"window_s", {fset.window_begin_s, fset.window_end_s}},
+                      {"stiffness_scale", fset.stiffness_scale}};
+    lj["smooth"] = sums[0].to_json(s);
+    nlohmann::json cases = nlohmann::json::array();
+    report += fmt::format("## Fidelity `{}`\n\n", to_string(level));
+    report += fmt::format("Slice width {} mm, {} s simulated, window {:.2f}–{:.2f} s, stiffness × {}.\n\n",
+                          fset.slice_width_m > 0 ? fmt::format("{:.0f}", fset.slice_width_m * 1e3) : "full",
+                          fset.sim_time_s, fset.window_begin_s, fset.window_end_s, fset.stiffness_scale);
+    report += "| design | wear (m³) | reduction % | thesis % | throughput ratio | max depth rate (µm/h) | "
+              "liner life (h) |\n|---|---|---|---|---|---|---|\n";
+    auto life = [&](const DesignSummary& d) {
+      return d.depth_rate.mean > 0 ? fmt::format("{:.3g}", s.liner_thickness_m / d.depth_rate.mean / 3600) : "–";
+    };
+    report += fmt::format("| {} (smooth) | {} | – | – | 1 | {:.3g} | {} |\n", sums[0].name,
+                          pm(sums[0].wear.mean, sums[0].wear.se), sums[0].depth_rate.mean * 1e6 * 3600, life(sums[0]));
+    for (size_t i = 1; i < sums.size(); ++i) {
+      const Stats red = paired_reduction(sums[0], sums[i]);
+      const Stats thr = paired_ratio(sums[0].per_seed_outlet, sums[i].per_seed_outlet);
+      const auto th = thesis_reduction_percent(sums[i].name);
+      nlohmann::json c = sums[i].to_json(s);
+      c["reduction_percent"] = red.mean;
+      c["reduction_se_percent"] = jnum(red.se);
+      c["throughput_ratio"] = thr.mean;
+      c["throughput_ratio_se"] = jnum(thr.se);
+      c["thesis_reduction_percent"] = th ? nlohmann::json(*th) : nlohmann::json(nullptr);
+      if (!s.parameter.empty()) c["parameter_value_mm"] = sums[i].x;
+      if (s.scenario == Scenario::s4_impact && !s.lambdas.empty()) {
+        nlohmann::json lam = nlohmann::json::array();
+        for (double L : s.lambdas) {
+          std::vector<double> rs;
+          for (const auto& r0 : runs) {
+            if (r0.design != s.smooth.name || r0.level != level) continue;
+            for (const auto& r1 : runs)
+              if (r1.design == sums[i].name && r1.level == level && r1.seed == r0.seed)
+                rs.push_back(100 * (1 - wear_volume(s, r1.result, L) / wear_volume(s, r0.result, L)));
+          }
+          const Stats st = stats(rs);
+          lam.push_back({{"lambda", L}, {"reduction_percent", st.mean}, {"se", jnum(st.se)}});
+        }
+        c["lambda_sweep"] = lam;
+      }
+      cases.push_back(c);
+      report += fmt::format("| {} | {} | {} | {} | {} | {:.3g} | {} |\n", sums[i].name,
+                            pm(sums[i].wear.mean, sums[i].wear.se), pm(red.mean, red.se, "{:.1f}"),
+                            th ? fmt::format("{:.1f}", *th) : "–", pm(thr.mean, thr.se, "{:.3f}"),
+                            sums[i].depth_rate.mean * 1e6 * 3600, life(sums[i]));
+    }
+    lj["cases"] = cases;
+    if (!cases.empty()) {
+      lj["bionic"] = cases[0];
+      lj["reduction_percent"] = cases[0]["reduction_percent"];
+      lj["throughput_ratio"] = cases[0]["throughput_ratio"];
+    }
+    // Zone rates table
+    report += "\nWear rate per zone (m³/s, full width):\n\n| design |";
+    std::vector<std::string> znames;
+    for (const auto& [z, st] : sums[0].zone_rates) znames.push_back(z);
+    for (const auto& z : znames) report += " " + z + " |";
+    report += "\n|---|" + std::string(znames.size() * 4, '-') + "\n";
+    for (auto& z : znames) (void)z;
+    for (const auto& d : sums) {
+      report += "| " + d.name + " |";
+      for (const auto& z : znames) {
+        std::string cell = "–";
+        for (const auto& [zz, st] : d.zone_rates)
+          if (zz == z) cell = pm(st.mean, st.se);
+        report += " " + cell + " |";
+      }
+      report += "\n";
+    }
+    if (s.scenario == Scenario::s3_loading)
+      report += "\nThesis (smooth, EDEM, full width): zone 1 (impact) 0.97e-10, zone 2 (curved) 1.72e-10, zone 3 "
+                "(outlet) 0.48e-10 m³/s; Roberts' analytic zone 2: 1.68e-10 m³/s.\n";
+    else
+      report += fmt::format("\nMean wall forces (full width), smooth: normal {:.1f} N, tangential {:.1f} N "
+                            "(thesis EDEM 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N).\n",
+                            sums[0].fn.mean, sums[0].ft.mean);
+    report += "\n";
+    if (s.kind == StudyKind::sensitivity || s.kind == StudyKind::compare) write_plots(s, out, runs, sums, warnings);
+    levels_json.push_back(lj);
+  }
+  if (s.kind == StudyKind::validation) {
+    // Ratio bionic/smooth and throughput ratio per level, deviation vs the finest level.
+    report += "## Fidelity ladder\n\n| level | wear ratio bionic/smooth | throughput ratio | deviation of the wear "
+              "ratio vs the finest level |\n|---|---|---|---|\n";
+    const auto& finest = levels_json.back();
+    const double ref = finest.contains("bionic") ? 1 - finest["bionic"]["reduction_percent"].get<double>() / 100 : 0;
+    nlohmann::json ladder = nlohmann::json::array();
+    for (const auto& lj : levels_json) {
+      if (!lj.contains("bionic")) continue;
+      const double ratio = 1 - lj["bionic"]["reduction_percent"].get<double>() / 100;
+      const double dev = ref > 0 ? 100 * (ratio - ref) / ref : std::nan("");
+      ladder.push_back({{"fidelity", lj["fidelity"]},
+                        {"wear_ratio", ratio},
+                        {"throughput_ratio", lj["bionic"]["throughput_ratio"]},
+                        {"deviation_percent", jnum(dev)}});
+      report += fmt::format("| {} | {:.3f} | {:.3f} | {:+.1f} % |\n", lj["fidelity"].get<std::string>(), ratio,
+                            lj["bionic"]["throughput_ratio"].get<double>(), dev);
+    }
+    summary["ladder"] = ladder;
+    report += "\n";
+  }
+  summary["levels"] = levels_json;
+  // The study's main level at the top for convenience.
+  for (const auto& lj : levels_json)
+    if (lj["fidelity"] == to_string(levels.front())) {
+      summary["smooth"] = lj["smooth"];
+      if (lj.contains("bionic")) {
+        summary["bionic"] = lj["bionic"];
+        summary["reduction_percent"] = lj["reduction_percent"];
+        summary["throughput_ratio"] = lj["throughput_ratio"];
+      }
+    }
+  summary["warnings"] = warnings;
+  summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary["config"] = s.resolved;
+  summary["metadata"] = run_metadata();
+  for (const auto& w : warnings) report += "> warning: " + w + "\n";
+  report += "\nFiles: `summary.json`, `cases/*/series.csv` (time series), `cases/*/wear_map.csv`, "
+            "`cases/*/wall.vtp` (ParaView, per-triangle wear), `stl/*.stl` (closed liner solids), plots "
+            "`wear_vs_time.*`, `outlet_mass.*`, `wear_map_*.png`" +
+            std::string(s.kind == StudyKind::sensitivity ? ", `sensitivity.*`" : "") + ".\n";
+  report += "\nHow this model differs from the thesis's EDEM runs is written down in docs/studies.md.\n";
+  write_file_atomic(out / "report.md", report);
+  write_file_atomic(out / "summary.json", summary.dump(2));
+  return summary;
+}
+
+}  // namespace bionicwear::studies

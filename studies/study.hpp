@@ -1,0 +1,74 @@
+#pragma once
+// Chute wear studies: smooth vs bionic designs under a thesis scenario
+// (S3 loading chute / S4 impact chute), at a fidelity level, with seed
+// replicates; one-factor sensitivity tables; fidelity-ladder validation.
+// Read from a TOML study file (schema in docs/studies.md); every unknown
+// key is an InputError naming it.  Outputs (summary.json, CSV, PNG/SVG
+// plots, VTK, STL, report.md) are written atomically into one folder; a
+// case whose result is already there with the same configuration is
+// read back, not rerun.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "design/design.hpp"
+#include "studies/chute_case.hpp"
+
+namespace bionicwear::studies {
+
+enum class StudyKind { compare, sensitivity, validation };
+
+struct StudyDesign {
+  std::string name;                ///< design name (file stem)
+  std::filesystem::path path;
+  design::DesignParams params;
+};
+
+struct StudySpec {
+  std::string name;
+  StudyKind kind = StudyKind::compare;
+  Scenario scenario = Scenario::s3_loading;
+  StudyDesign smooth;
+  std::vector<StudyDesign> designs;      ///< bionic designs
+  std::vector<std::uint64_t> seeds{1};
+  Fidelity fidelity = Fidelity::fast;
+  std::vector<Fidelity> fidelities;      ///< validation: levels to compare
+  std::string parameter;                 ///< sensitivity: x axis ("a0", ...), may be empty
+  double liner_thickness_m = 0.020;
+  std::vector<double> lambdas;           ///< S4: eps_c/eps_d values to report
+  OperatingPoint op;
+  std::map<Fidelity, FidelitySettings> fidelity_overrides;  ///< resolved per level
+  bool write_stl = true;
+  bool write_vtk = true;
+  nlohmann::json resolved;               ///< the resolved configuration (for provenance)
+};
+
+/// Parses a study file; relative design paths are resolved against the
+/// file's folder.  `fidelity_override` (CLI --fidelity) replaces
+/// [study].fidelity.
+StudySpec load_study(const std::filesystem::path& path, const std::optional<Fidelity>& fidelity_override = {});
+StudySpec study_from_toml_text(const std::string& text, const std::filesystem::path& base_dir,
+                               const std::string& source,
+                               const std::optional<Fidelity>& fidelity_override = {});
+
+/// Settings for one level (defaults + the study's overrides), sized for
+/// the design's texture period.
+FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const design::DesignParams& d);
+
+struct StudyOptions {
+  bool progress = false;   ///< force the progress line (default: only on a TTY)
+  bool quiet = false;
+};
+
+/// Runs the study into `out_dir`; returns summary.json's content.
+nlohmann::json run_study(const StudySpec& spec, const std::filesystem::path& out_dir, const StudyOptions& opts = {});
+
+/// The thesis's reported reduction (%) for a design name, if it reports one
+/// (SPEC §3: abrasive_g2 30.7, abrasive_a0_g1 43, ...).
+std::optional<double> thesis_reduction_percent(const std::string& design_name);
+
+}  // namespace bionicwear::studies
