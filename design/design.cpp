@@ -270,46 +270,61 @@ Design build_design(const DesignParams& p, const Region* region_override) {
   return d;
 }
 
+namespace {
+std::string toml_escape(const std::string& in) {
+  std::string o;
+  for (char ch : in) {
+    if (ch == '"' || ch == '\\') o.push_back('\\');
+    if (ch == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o.push_back(ch);
+  }
+  return o;
+}
+}  // namespace
+
 std::string design_to_toml(const DesignParams& p) {
   std::string o;
   auto out = std::back_inserter(o);
   const auto& c = p.chute;
-  fmt::format_to(out, "name = \"{}\"\ndescription = \"{}\"\n\n[chute]\nkind = \"{}\"\nthickness_mm = {:g}\n", p.name,
-                 p.description, to_string(c.kind), c.thickness_m * 1e3);
+  fmt::format_to(out, "name = \"{}\"\ndescription = \"{}\"\n\n[chute]\nkind = \"{}\"\nthickness_mm = {:.12g}\n", toml_escape(p.name),
+                 toml_escape(p.description), to_string(c.kind), c.thickness_m * 1e3);
   if (c.kind == ChuteKind::plate)
-    fmt::format_to(out, "length_mm = {:g}\nwidth_mm = {:g}\n", c.length_m * 1e3, c.width_m * 1e3);
+    fmt::format_to(out, "length_mm = {:.12g}\nwidth_mm = {:.12g}\n", c.length_m * 1e3, c.width_m * 1e3);
   else if (c.kind == ChuteKind::disk)
-    fmt::format_to(out, "disk_radius_mm = {:g}\n", c.disk_radius_m * 1e3);
+    fmt::format_to(out, "disk_radius_mm = {:.12g}\n", c.disk_radius_m * 1e3);
   else
     fmt::format_to(out,
-                   "radius_mm = {:g}\narc_start_deg = {:g}\narc_end_deg = {:g}\nimpact_start_deg = {:g}\n"
-                   "impact_end_deg = {:g}\noutlet_length_mm = {:g}\nbottom_width_mm = {:g}\nside_angle_deg = {:g}\n"
-                   "side_height_mm = {:g}\n",
+                   "radius_mm = {:.12g}\narc_start_deg = {:.12g}\narc_end_deg = {:.12g}\nimpact_start_deg = {:.12g}\n"
+                   "impact_end_deg = {:.12g}\noutlet_length_mm = {:.12g}\nbottom_width_mm = {:.12g}\nside_angle_deg = {:.12g}\n"
+                   "side_height_mm = {:.12g}\n",
                    c.radius_m * 1e3, c.arc_start_deg, c.arc_end_deg, c.impact_start_deg, c.impact_end_deg,
                    c.outlet_length_m * 1e3, c.bottom_width_m * 1e3, c.side_angle_deg, c.side_height_m * 1e3);
   const auto& t = p.texture;
   fmt::format_to(out, "\n[texture]\nmodel = \"{}\"\n", to_string(t.model));
   if (t.model == TextureModel::abrasive) {
     const auto& a = t.abrasive;
-    fmt::format_to(out, "a0 = {:g}\nb0 = {:g}\nc0 = {:g}\nd0 = {:g}\nheight_mm = {:g}\nangle_deg = {:g}\nstaggered = {}\n",
+    fmt::format_to(out, "a0 = {:.12g}\nb0 = {:.12g}\nc0 = {:.12g}\nd0 = {:.12g}\nheight_mm = {:.12g}\nangle_deg = {:.12g}\nstaggered = {}\n",
                    a.a0_m * 1e3, a.b0_m * 1e3, a.c0_m * 1e3, a.d0_m * 1e3, a.height_m * 1e3, a.angle_deg,
                    a.staggered);
   } else if (t.model == TextureModel::erosive) {
     const auto& e = t.erosive;
     fmt::format_to(out,
-                   "e0 = {:g}\nf0 = {:g}\ng0 = {:g}\nh0 = {:g}\ni0 = {:g}\nj0 = {:g}\nspike_shape = \"{}\"\n"
-                   "spike_height_mm = {:g}\nridge_angle_deg = {:g}\n",
+                   "e0 = {:.12g}\nf0 = {:.12g}\ng0 = {:.12g}\nh0 = {:.12g}\ni0 = {:.12g}\nj0 = {:.12g}\nspike_shape = \"{}\"\n"
+                   "spike_height_mm = {:.12g}\nridge_angle_deg = {:.12g}\n",
                    e.e0_m * 1e3, e.f0_m * 1e3, e.g0_m * 1e3, e.h0_m * 1e3, e.i0_m * 1e3, e.j0_m * 1e3,
                    e.spike_shape == ErosiveParams::SpikeShape::cone ? "cone" : "dome", e.spike_height_m * 1e3,
                    e.ridge_angle_deg);
   }
   if (t.model != TextureModel::none)
     fmt::format_to(out,
-                   "region = \"{}\"\ns_start_mm = {:g}\ns_end_mm = {:g}\nwidth_mm = {:g}\nmargin_mm = {:g}\n"
-                   "enforce_rules = {}\nallow_overlap = {}\nd50_mm = {:g}\n",
+                   "region = \"{}\"\ns_start_mm = {:.12g}\ns_end_mm = {:.12g}\nwidth_mm = {:.12g}\nmargin_mm = {:.12g}\n"
+                   "enforce_rules = {}\nallow_overlap = {}\nd50_mm = {:.12g}\n",
                    t.region, t.s_start_m * 1e3, t.s_end_m * 1e3, t.width_m * 1e3, t.margin_m * 1e3, t.enforce_rules,
                    t.allow_overlap, t.d50_m * 1e3);
-  fmt::format_to(out, "\n[mesh]\nmax_edge_mm = {:g}\nchord_error_mm = {:g}\n", p.mesh.max_edge_m * 1e3,
+  fmt::format_to(out, "\n[mesh]\nmax_edge_mm = {:.12g}\nchord_error_mm = {:.12g}\n", p.mesh.max_edge_m * 1e3,
                  p.mesh.chord_error_m * 1e3);
   return o;
 }

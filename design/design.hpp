@@ -59,7 +59,7 @@ std::string design_to_toml(const DesignParams& p);
 
 /// Names accepted by set_parameter/get_parameter: "a0".."j0" (mm),
 /// "height", "spike_height" (mm), "angle", "ridge_angle" (deg),
-/// "max_edge", "chord_error" (mm).
+/// "max_edge", "chord_error", "d50" (mm).
 const std::vector<std::string>& parameter_names();
 /// Sets a texture/mesh parameter by name; lengths in mm, angles in degrees.
 /// Throws InputError for an unknown name or a non-finite value.  Does not
