@@ -188,8 +188,7 @@ nlohmann::json candidate_json(const RunResult& r, const CandidateResult& c) {
 
 }  // namespace
 
-void write_outputs(const Study& s, const RunResult& res_in, const History& h, Evaluator& ev, const RunOptions& opt) {
-  RunResult res = res_in;  // warnings from plotting are added
+void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
   const fs::path dir = opt.out_dir;
   write_file_atomic(dir / "history.csv", history_csv(s, h));
   write_file_atomic(dir / "candidates.csv", candidates_csv(s, res));

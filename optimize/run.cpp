@@ -190,6 +190,37 @@ class Driver {
     return c.order;
   }
 
+  /// Alternating projection onto the violated design rules and the box,
+  /// then snapped to the grid.
+  std::map<std::string, double> repair(std::map<std::string, double> x) const {
+    for (int it = 0; it < 50; ++it) {
+      bool moved = false;
+      for (const auto& r : s_.rules) {
+        const double g = r.value(x);
+        if (g <= 0) continue;
+        double nn = 0;
+        for (const auto& [n, c] : r.coef) nn += c * c;
+        for (const auto& [n, c] : r.coef) x[n] -= (g + 1e-12) * c / nn;
+        moved = true;
+      }
+      for (const auto& v : s_.variables) x[v.name] = std::clamp(x[v.name], v.lower, v.upper);
+      if (!moved) break;
+    }
+    auto snapped = snap_point(s_, x);
+    if (rule_violation(s_, snapped) <= kFeasTol) return snapped;
+    // Snapping broke a rule: try the neighbouring grid points.
+    for (const auto& v : s_.variables) {
+      const double g = v.grid();
+      if (g <= 0) continue;
+      for (double d : {g, -g}) {
+        auto t = snapped;
+        t[v.name] = std::clamp(t[v.name] + d, v.lower, v.upper);
+        if (rule_violation(s_, t) <= kFeasTol) return t;
+      }
+    }
+    return snapped;
+  }
+
   std::map<std::string, double> to_map(const double* x) const {
     std::map<std::string, double> m;
     for (std::size_t i = 0; i < s_.variables.size(); ++i) m[s_.variables[i].name] = x[i];
@@ -220,9 +251,26 @@ class Driver {
   double objective(const double* x) {
     ++res_.nlopt_calls;
     const int i = request(to_map(x));
-    const CandidateResult& c = res_.candidates[static_cast<std::size_t>(i)];
+    const CandidateResult c = res_.candidates[static_cast<std::size_t>(i)];  // copy: request() may grow the vector
     double f;
-    if (c.n_ok == 0) {
+    if (c.n_ok == 0 && !c.evaluated && c.rule_violation > kFeasTol) {
+      // Not evaluated (the model has no design there): value of the
+      // repaired (projected) design plus an exact penalty on the violation,
+      // so the landscape stays continuous across the rule.
+      const auto rep = repair(c.x);
+      double f_rep = fail_value();
+      if (rule_violation(s_, rep) <= kFeasTol) {
+        const auto& cr = res_.candidates[static_cast<std::size_t>(request(rep))];
+        if (cr.n_ok > 0) f_rep = cr.mean;
+      }
+      double p = 0;
+      for (const auto& r : s_.rules) {
+        const double g = r.value(c.x) / rule_scale(r);
+        if (g > 0) p += g + g * g;
+      }
+      f = f_rep + s_.optimizer.penalty_weight * scale() * p;
+      if (penalty_) return f;  // the penalty below would count the rules twice
+    } else if (c.n_ok == 0) {
       f = fail_value() * (1.0 + c.rule_violation);
     } else {
       f = c.mean;

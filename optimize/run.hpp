@@ -85,6 +85,8 @@ RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi
 /// Output files (rank 0): history.csv, candidates.csv, best.toml, best.stl
 /// (when the objective exports designs), convergence / sweep plots,
 /// summary.json, report.md.  All atomic.
-void write_outputs(const Study& s, const RunResult& r, const History& h, Evaluator& ev, const RunOptions& opt);
+/// Warnings raised while writing (gnuplot missing, STL export failed) are
+/// appended to r.warnings.
+void write_outputs(const Study& s, RunResult& r, const History& h, Evaluator& ev, const RunOptions& opt);
 
 }  // namespace bionicwear::opt

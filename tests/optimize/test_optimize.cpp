@@ -588,3 +588,138 @@ TEST(Mpi, TwoRankSweepGivesTheSameHistoryAsOneRank) {
   EXPECT_EQ(history_values(base + "/single"), one);
   fs::remove_all(base);
 }
+
+// ------------------------------------------------------------- plug-in ----
+namespace {
+/// A stand-in for a geometry-backed objective: a0 < b0 has no geometry
+/// (throws), so it asks never to be evaluated there, and it exports STL.
+class GeometryEvaluator final : public Evaluator {
+ public:
+  explicit GeometryEvaluator(double scale) : scale_(scale) {}
+  Evaluation evaluate(const Candidate& c, std::uint64_t, int) override {
+    const double a = c.x.at("a0"), b = c.x.at("b0");
+    if (a < b - 1e-9) throw std::runtime_error("no geometry for a0 < b0");
+    ++calls;
+    Evaluation e;
+    e.objective = scale_ * ((a - 1) * (a - 1) + (b - 3) * (b - 3));  // unconstrained min (1, 3): violates a0 >= b0
+    e.throughput = 1.0;
+    e.ok = true;
+    e.extra = {{"zone2", 0.5 * e.objective}};
+    return e;
+  }
+  Evaluation evaluate_baseline(std::uint64_t, int) override {
+    Evaluation e;
+    e.objective = 10 * scale_;
+    e.throughput = 1.0;
+    e.ok = true;
+    return e;
+  }
+  std::string key() const override { return fmt::format("test:geometry@v1 scale={}", scale_); }
+  bool needs_feasible_design() const override { return true; }
+  std::vector<std::string> allowed_variables() const override { return {"a0", "b0"}; }
+  DesignExport design_export() const override {
+    return [](const Candidate& c, const fs::path& stl) {
+      std::ofstream(stl) << fmt::format("solid a0={} b0={}\nendsolid\n", c.x.at("a0"), c.x.at("b0"));
+    };
+  }
+  static inline int calls = 0;
+
+ private:
+  double scale_;
+};
+}  // namespace
+
+TEST(PlugIn, RegisteredObjectiveWithDesignRulesAndStlExport) {
+  register_objective({"test:geometry", "test stand-in for chute:abrasive", [](const ObjectiveConfig& cfg) {
+                        const double scale = cfg.keys->number("scale", 1.0);
+                        return std::unique_ptr<Evaluator>(std::make_unique<GeometryEvaluator>(scale));
+                      }});
+  const std::string text = R"([study]
+objective = "test:geometry"
+[objective]
+scale = 2.0
+[variables.a0]
+lower = 0.5
+upper = 5.0
+start = 4.0
+step = 0.5
+[variables.b0]
+lower = 0.5
+upper = 5.0
+start = 1.0
+step = 0.5
+[constraints]
+design_rules = ["a0 >= b0"]
+[optimizer]
+algorithm = "LN_COBYLA"
+max_evals = 200
+)";
+  // Unknown objective keys and variables are rejected by the plug-in path too.
+  EXPECT_THROW(study_from(std::string(text) + "[objective]\n"), std::exception);  // duplicate table: TOML error
+  auto msg = expect_input_error(std::string(text).replace(text.find("scale = 2.0"), 11, "scael = 2.0"));
+  EXPECT_NE(msg.find("objective.scael"), std::string::npos) << msg;
+  std::string bad_var = text;
+  bad_var.replace(bad_var.find("[variables.b0]"), 14, "[variables.e0]");
+  bad_var.replace(bad_var.find("a0 >= b0"), 8, "a0 >= e0");
+  msg = expect_input_error(bad_var);
+  EXPECT_NE(msg.find("variables.e0"), std::string::npos) << msg;
+
+  const std::string dir = tmpdir("plugin");
+  MpiSession mpi;
+  RunOptions ro;
+  ro.out_dir = dir;
+  ro.plots = false;
+  const RunResult r = run_study(study_from(text), ro, mpi);
+  const auto& b = best_of(r);
+  EXPECT_DOUBLE_EQ(b.x.at("a0"), 2.0);  // constrained minimum on the grid: a0 = b0 = 2
+  EXPECT_DOUBLE_EQ(b.x.at("b0"), 2.0);
+  EXPECT_EQ(r.stats.failures, 0) << "a rule-breaking design reached the evaluator";
+  for (const auto& c : r.candidates)
+    if (c.n > 0) {
+      EXPECT_GE(c.x.at("a0"), c.x.at("b0"));
+    }
+  EXPECT_TRUE(fs::exists(dir + "/best.stl"));
+  std::ifstream stl(dir + "/best.stl");
+  std::string first;
+  std::getline(stl, first);
+  EXPECT_EQ(first, "solid a0=2 b0=2");
+  const auto h = read_history(dir);
+  ASSERT_FALSE(h.empty());
+  EXPECT_TRUE(h.back()["eval"].contains("extra"));
+  fs::remove_all(dir);
+  // Other settings, continuous variables: never evaluated where a0 < b0 either.
+  for (const std::string opt : {"algorithm = \"LN_COBYLA\"", "algorithm = \"LN_SBPLX\"\nconstraint_handling = \"penalty\"",
+                                "algorithm = \"LN_BOBYQA\"", "algorithm = \"GN_DIRECT_L\"\nmax_evals = 600"}) {
+    std::string t2 = text;
+    t2.replace(t2.find("step = 0.5"), 10, "step = 0.0");
+    t2.replace(t2.find("step = 0.5"), 10, "step = 0.0");
+    t2 = t2.substr(0, t2.find("[optimizer]")) + "[optimizer]\n" + opt + "\nxtol_rel = 1e-6\n";
+    const RunResult r2 = run_mem(study_from(t2));
+    const auto& b2 = best_of(r2);
+    EXPECT_NEAR(b2.x.at("a0"), 2.0, 0.02) << opt << " " << r2.algorithm_used << " " << r2.stop_reason;
+    EXPECT_NEAR(b2.x.at("b0"), 2.0, 0.02) << opt;
+    EXPECT_EQ(r2.stats.failures, 0) << opt;
+  }
+}
+
+TEST(Cli, PlotsWithAndWithoutGnuplot) {
+  const std::string base = tmpdir("plots");
+  const std::string f = write_study(base, kSweepStudy);
+  ASSERT_EQ(sh("BIONICWEAR_GNUPLOT=/nonexistent/gnuplot " + cli() + " sweep " + f + " -o " + base + "/nogp -q 2> " + base +
+               "/err.txt"),
+            0);
+  EXPECT_TRUE(fs::exists(base + "/nogp/sweep.gp"));
+  EXPECT_TRUE(fs::exists(base + "/nogp/sweep.dat"));
+  EXPECT_FALSE(fs::exists(base + "/nogp/sweep.png"));
+  const auto s = read_json(base + "/nogp/summary.json");
+  bool warned = false;
+  for (const auto& w : s["warnings"]) warned |= w.get<std::string>().find("gnuplot not found") != std::string::npos;
+  EXPECT_TRUE(warned);
+  if (fs::exists("/usr/bin/gnuplot")) {
+    ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/gp -q"), 0);
+    EXPECT_GT(fs::file_size(base + "/gp/sweep.png"), 1000u);
+    EXPECT_GT(fs::file_size(base + "/gp/convergence.png"), 1000u);
+    EXPECT_FALSE(fs::exists(base + "/gp/sweep.png.tmp"));
+  }
+  fs::remove_all(base);
+}
