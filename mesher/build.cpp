@@ -365,6 +365,7 @@ WallMesh build_wall_mesh(const Design& design_in, const MeshOptions& options, Me
 
 WallMesh build_solid(const Design& design_in, MeshOptions options, MeshReport* report) {
   const auto t0 = std::chrono::steady_clock::now();
+  options.include_sides = options.solid_include_sides;
   const Design d = meshed_design(design_in, options);
   ParamMesh m = Builder(d, options).run();
   WallMesh w = lift(d, m);

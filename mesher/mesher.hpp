@@ -29,8 +29,12 @@ struct MeshOptions {
   /// Bumps as coarse as the thesis's meshes (one ring: a 1.5 mm spike at
   /// d_g = 2 mm becomes a pyramid-like cone).
   bool thesis_like_coarse = false;
-  /// Mesh the inclined side walls too (ignored for slices and coupons).
+  /// build_wall_mesh: mesh the inclined side walls too (ignored for slices
+  /// and coupons).
   bool include_sides = true;
+  /// build_solid: line the side walls too (a trough liner); default false =
+  /// the liner plate of the bottom only.  (build_solid ignores include_sides.)
+  bool solid_include_sides = false;
   /// > 0: periodic slice: only the bottom strip |w| <= slice_width_m / 2,
   /// centred on the chute axis, no side walls.  The width must hold whole
   /// texture periods (k * d0 abrasive, k * f0 erosive; InputError
@@ -65,8 +69,8 @@ struct MeshReport {
 WallMesh build_wall_mesh(const design::Design& design, const MeshOptions& options = {},
                          MeshReport* report = nullptr);
 
-/// Closed liner plate for manufacturing: the textured bottom (sides only if
-/// options.include_sides) plus the chute's thickness behind it, rim faces
+/// Closed liner plate for manufacturing: the textured bottom (and the side
+/// walls if options.solid_include_sides) plus the chute's thickness behind it, rim faces
 /// closing the border.  Outward oriented (the textured face's normal points
 /// into the particle space).  Zones "back" and "rim" added.  Not checked:
 /// call check_solid().

@@ -60,7 +60,6 @@ void run(const MeshArgs& a) {
     c = mesher::check_surface(m);
     if (!c.ok()) throw SimulationError("wall mesh failed its checks: " + c.problem + "; nothing written");
   } else {
-    o.include_sides = false;
     m = mesher::build_solid(design, o, &r);
     c = mesher::check_solid(m);
     if (!c.ok())

@@ -183,9 +183,7 @@ TEST(Solid, ThesisChutesAreValidSolids) {
   {
     auto d = load("abrasive_g2");
     MeshReport r;
-    MeshOptions o;
-    o.include_sides = false;  // the liner plate of the bottom
-    auto s = build_solid(d, o, &r);
+    auto s = build_solid(d, {}, &r);  // the liner plate of the bottom
     auto c = check_solid(s);
     EXPECT_TRUE(c.ok()) << c.problem;
     const auto& S = d.surface;
@@ -199,6 +197,7 @@ TEST(Solid, ThesisChutesAreValidSolids) {
     auto d = load("erosive_g2");
     MeshOptions o;
     o.s_end_m = 0.3;  // before the textured impact zone: bottom + sides
+    o.solid_include_sides = true;
     EXPECT_TRUE(check_solid(build_solid(d, o)).ok());
     MeshOptions q;
     q.slice_width_m = 0.014;
