@@ -234,7 +234,8 @@ class Builder {
       const double hr = k == K ? 0.0 : b.c * std::cos(t) * comp;
       const int N = ring_segments(std::max(b.a, b.b) * sr, 2 * kPi * std::sqrt(0.5 * (b.a * b.a + b.b * b.b)) * sr);
       const double th = 2 * kPi / N;
-      const double fN = std::sqrt(th / std::sin(th));  // ring polygon area = ellipse area
+      // ring polygon area = ellipse area (fine mode); inscribed like the thesis's meshes when coarse
+      const double fN = coarse_ ? 1.0 : std::sqrt(th / std::sin(th));
       const double ph0 = (k % 2) ? 0.0 : 0.5 * th;
       const std::uint32_t first = static_cast<std::uint32_t>(pts_.size());
       for (int j = 0; j < N; ++j) {
