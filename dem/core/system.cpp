@@ -18,7 +18,6 @@
 namespace bionicwear::dem {
 
 namespace {
-constexpr size_t kParallelMin = 512;  // below this many particles, run serially
 
 inline int thread_id() { return omp_get_thread_num(); }
 }  // namespace
@@ -334,14 +333,14 @@ void System::rebuild(bool reorder) {
   };
   // With fewer than 3 cells along an axis every cell is visited, so no
   // pair is seen twice; with >= 3 the 27-stencil is exact.
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= params_.parallel_min)
   for (size_t i = 0; i < n; ++i) cnt[i + 1] = scan(i, nullptr);
   nb_start_.assign(n + 1, 0);
   for (size_t i = 0; i < n; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
   const size_t np = nb_start_[n];
   nb_j_.resize(np);
   nb_xi_.assign(np, Vec3{});
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) if (n >= params_.parallel_min)
   for (size_t i = 0; i < n; ++i) {
     scan(i, nb_j_.data() + nb_start_[i]);
     // import history from the old list (same indices)
@@ -377,7 +376,7 @@ void System::rebuild(bool reorder) {
     const int nt = omp_get_max_threads();
     std::vector<std::vector<uint32_t>> ttri(static_cast<size_t>(nt));
     std::vector<std::vector<uint16_t>> twall(static_cast<size_t>(nt));
-#pragma omp parallel if (n >= kParallelMin)
+#pragma omp parallel if (n >= params_.parallel_min)
     {
       const int tid = thread_id();
       auto& tt = ttri[static_cast<size_t>(tid)];
@@ -636,7 +635,7 @@ void System::compute_forces() {
   for (auto& v : thread_rec_) v.clear();
   std::vector<StepTotals> ttot(static_cast<size_t>(nt));
   const Vec3 g = params_.gravity;
-#pragma omp parallel if (n >= kParallelMin)
+#pragma omp parallel if (n >= params_.parallel_min)
   {
 #pragma omp for schedule(static) reduction(+ : pair_contacts)
     for (size_t i = 0; i < n; ++i) {
@@ -764,7 +763,7 @@ void System::run_steps(int64_t nsteps) {
     int bad = 0;
     int64_t sfix[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     int64_t scnt[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-#pragma omp parallel for schedule(static) reduction(max : maxd2, bad) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max : maxd2, bad) if (n >= params_.parallel_min)
     for (size_t i = 0; i < n; ++i) {
       Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
       const uint8_t fl = flags_[i];
@@ -820,7 +819,7 @@ void System::run_steps(int64_t nsteps) {
     const bool reorder = params_.reorder_every > 0 && step_ % params_.reorder_every == 0;
     if (reorder || need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild(reorder);
     compute_forces();
-#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= kParallelMin)
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= params_.parallel_min)
     for (size_t i = 0; i < n; ++i) {
       Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
       const uint8_t fl = flags_[i];

@@ -50,6 +50,7 @@ struct SimParams {
   double periodic_lo = 0, periodic_hi = 0;
   double merge_angle_deg = 10;       ///< wall contacts whose normals differ less are one contact
   double max_overlap_fraction = 0.5; ///< blow-up: overlap > this * radius
+  size_t parallel_min = 2048;        ///< below this many particles the step runs on one thread
   int64_t reorder_every = 2000;      ///< steps between spatial re-sorts of the particle arrays (0 = never)
   double max_speed = 200;            ///< blow-up: |v| above this [m/s]
 };

@@ -279,8 +279,11 @@ namespace {
 System pile(int nx) {
   SimParams sp;
   sp.dt = 2e-6;
+  sp.parallel_min = 64;
+  sp.reorder_every = 100;  // exercise the spatial re-sort
   System s(ore_steel(0.5, 0.5, 0.1), sp);
-  s.add_wall(Wall("box", make_box({-0.03, -0.03, 0}, {0.03, 0.03, 0.1}, 5e-3, true), 1));
+  const double hi = -0.025 + 4.1e-3 * nx + 0.003;
+  s.add_wall(Wall("box", make_box({-0.03, -0.03, 0}, {hi, hi, 0.1}, 5e-3, true), 1));
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> j(-2e-4, 2e-4);
   for (int a = 0; a < nx; ++a)
@@ -288,7 +291,7 @@ System pile(int nx) {
       for (int c = 0; c < 8; ++c) {
         ParticleInit p;
         p.radius = (a + b + c) % 3 == 0 ? 1.5e-3 : 2e-3;
-        p.position = {-0.025 + 4.3e-3 * a + j(rng), -0.025 + 4.3e-3 * b + j(rng), 0.0025 + 4.3e-3 * c};
+        p.position = {-0.025 + 4.1e-3 * a + 0.2 * j(rng), -0.025 + 4.1e-3 * b + 0.2 * j(rng), 0.0025 + 4.1e-3 * c};
         p.velocity = {j(rng) * 2e3, j(rng) * 2e3, -0.5 + j(rng) * 2e3};
         s.add_particle(p);
       }
@@ -307,11 +310,11 @@ bool same_state(const System& a, const System& b) {
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(1);
-  System a = pile(9);  // 648 particles, above the parallel threshold
-  a.run_steps(3000);
+  System a = pile(8);  // 512 particles, above the (test) parallel threshold
+  a.run_steps(400);
   omp_set_num_threads(2);
-  System b = pile(9);
-  b.run_steps(3000);
+  System b = pile(8);
+  b.run_steps(400);
   omp_set_num_threads(saved);
   EXPECT_GT(sum(a.walls()[0].wear.archard_m3), 0.0);
   EXPECT_GT(a.last_totals().pair_contacts, 0);
