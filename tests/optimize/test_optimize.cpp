@@ -723,3 +723,33 @@ TEST(Cli, PlotsWithAndWithoutGnuplot) {
   }
   fs::remove_all(base);
 }
+
+TEST(Resume, SweepKilledWithSigkillResumesWithoutRepeats) {
+  const std::string base = tmpdir("kill");
+  const std::string f = write_study(base, R"([study]
+objective = "analytic:sleep"
+[objective]
+duration_s = 0.05
+baseline_duration_s = 0.0
+[noise]
+sigma = 0.0
+[sweep]
+mode = "factorial"
+[sweep.levels]
+x1 = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]
+x2 = [0.0, 1.0]
+)");
+  const std::string dir = base + "/out";
+  // 20 points x 50 ms; killed (SIGKILL, no clean-up) after ~0.4 s.
+  sh("timeout -s KILL 0.4 " + cli() + " sweep " + f + " -o " + dir + " -q --no-plots > /dev/null 2>&1");
+  const auto before = read_history(dir);
+  EXPECT_LT(before.size(), 21u) << "the kill came too late to test anything";
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + dir + " -q --no-plots"), 0);
+  const auto after = read_history(dir);
+  EXPECT_EQ(after.size(), 21u);  // baseline + 20 points, each exactly once
+  std::set<std::string> keys;
+  for (const auto& j : after) EXPECT_TRUE(keys.insert(j["key"].get<std::string>()).second) << j["key"];
+  const auto s = read_json(dir + "/summary.json");
+  EXPECT_EQ(s["evaluations"]["new"].get<std::size_t>() + s["evaluations"]["history_loaded"].get<std::size_t>(), 21u);
+  fs::remove_all(base);
+}
