@@ -261,6 +261,9 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   // Rayleigh ratio, which would grow as E^(-1/2) and under-resolve impacts).
   sp.dt = fid.dt_s > 0 ? fid.dt_s : (s3 ? 1.5e-6 : 1.0e-6) * std::pow(fid.stiffness_scale, -0.4);
   dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
+  // Verlet skin for a fast stream: the list is rebuilt when a particle has
+  // moved half the skin (at ~5.5 m/s that is every skin/2/(v dt) steps).
+  sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.4 * *std::max_element(op.radii_m.begin(), op.radii_m.end());
   if (slice) {
     sp.periodic_axis = 1;
     sp.periodic_lo = -0.5 * width;

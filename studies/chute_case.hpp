@@ -79,6 +79,7 @@ struct FidelitySettings {
   double dt_s = 0;                ///< 0 = thesis step (S3 1.5e-6, S4 1e-6) x stiffness_scale^(-2/5)
   double max_edge_m = 0;          ///< 0 = the design's
   double series_every_s = 0.01;   ///< time-series cadence
+  double skin_m = 0;              ///< Verlet skin; 0 = 0.4 x the largest radius
 };
 /// Defaults for a scenario and level (see docs/studies.md for the table).
 /// `period_m` is the texture period across the width (d0 or f0) used to

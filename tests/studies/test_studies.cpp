@@ -1,0 +1,131 @@
+// Study layer: study-file validation, the chute case's factory/sink/sensor
+// bookkeeping on a short run, and the Roberts check of zone 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "design/design.hpp"
+#include "design/util/error.hpp"
+#include "studies/chute_case.hpp"
+#include "studies/study.hpp"
+
+using namespace bionicwear;
+using namespace bionicwear::studies;
+namespace fs = std::filesystem;
+
+namespace {
+const fs::path kStudies = fs::path(BIONICWEAR_SOURCE_DIR) / "studies";
+
+std::string error_of(const std::string& text) {
+  try {
+    study_from_toml_text(text, kStudies, "test.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+const char* kHead =
+    "[study]\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\ndesigns = "
+    "[\"designs/abrasive_g2.toml\"]\n";
+}  // namespace
+
+TEST(StudyFile, ShippedStudiesParse) {
+  for (const char* f : {"default.toml", "s3_base.toml", "s4_base.toml", "s3_sensitivity.toml", "s4_sensitivity.toml",
+                        "s3_sensitivity_b0.toml", "validation_s3.toml"}) {
+    SCOPED_TRACE(f);
+    const StudySpec s = load_study(kStudies / f);
+    EXPECT_FALSE(s.designs.empty());
+    EXPECT_FALSE(s.seeds.empty());
+  }
+  const StudySpec s = load_study(kStudies / "s3_sensitivity.toml");
+  EXPECT_EQ(s.designs.size(), 13u);  // Table 6.9: 13 distinct cases
+  EXPECT_EQ(load_study(kStudies / "s4_sensitivity.toml").designs.size(), 19u);  // Table 7.3
+}
+
+TEST(StudyFile, BadInputNamesKeyValueAndRule) {
+  EXPECT_NE(error_of(std::string(kHead) + "colour = 3\n").find("study.colour"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "fidelity = \"huge\"\n").find("study.fidelity"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nfeed_kg_s = -1\n").find("operating.feed_kg_s = -1"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nrestitution_pw = 1.5\n").find("(0, 1]"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nmass_fractions = [0.5, 0.2, 0.2]\n").find("sum to 1"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[fidelity.fast]\nwindow_s = [0.5]\n").find("fidelity.fast.window_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nsmooth = \"designs/nope.toml\"\ndesigns = [\"designs/abrasive_g2.toml\"]\n")
+                .find("study.smooth"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nsmooth = \"designs/loading_smooth.toml\"\n").find("study.designs"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "kind = \"validation\"\n").find("study.fidelities"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[weather]\nrain = 1\n").find("weather"), std::string::npos);
+}
+
+TEST(StudyFile, FidelityLadderSlicesHoldWholePeriods) {
+  for (double d0 : {0.025, 0.030, 0.035, 0.040}) {
+    const FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, d0);
+    const double k = f.slice_width_m / d0;
+    EXPECT_NEAR(k, std::round(k), 1e-9) << d0;
+    EXPECT_GE(f.slice_width_m, 0.030 - 1e-12);
+    EXPECT_LT(f.stiffness_scale, 1.0);
+  }
+  EXPECT_EQ(default_fidelity(Scenario::s4_impact, Fidelity::full, 0.007).slice_width_m, 0.0);
+  EXPECT_EQ(default_fidelity(Scenario::s4_impact, Fidelity::slice, 0.007).stiffness_scale, 1.0);
+}
+
+TEST(StudyFile, S4ReadingGivesTheThesisImpactAngle) {
+  // The stream direction and the hood tangent at first contact differ by
+  // beta = 8.71 deg (Eq. 2.51-2.52), and the stream approaches the face.
+  const OperatingPoint op = s4_operating_point();
+  const design::Design d = design::load_design(kStudies / "designs" / "impact_smooth.toml");
+  const design::Frame f = d.surface.centreline(d.surface.s_at_angle(op.first_contact_deg));
+  const double vx = op.inlet_vx_m_s, vz = op.inlet_vz_m_s, v = std::hypot(vx, vz);
+  const double cos_b = (vx * f.t[0] + vz * f.t[2]) / v;
+  EXPECT_NEAR(std::acos(cos_b) * 180 / M_PI, 8.71, 0.01);
+  EXPECT_LT(vx * f.n[0] + vz * f.n[2], 0.0);  // approaching the face (n faces the particles)
+  EXPECT_EQ(d.surface.zone_at(d.surface.s_at_angle(op.first_contact_deg), 0.0), design::Zone::impact);
+}
+
+TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
+  design::DesignParams p = design::load_design_params(kStudies / "designs" / "loading_smooth.toml");
+  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  f.sim_time_s = 0.12;
+  f.window_begin_s = 0.06;
+  f.window_end_s = 0.12;
+  const OperatingPoint op = s3_operating_point();
+  const ChuteCaseResult r = run_chute_case(p, op, f, 7);
+  // The factory delivers the slice's share of 27.78 kg/s.
+  EXPECT_NEAR(r.feed_rate_kg_s, op.feed_kg_s * 0.030 / 0.2, 0.02 * op.feed_kg_s * 0.030 / 0.2);
+  EXPECT_EQ(r.feed_shortfalls, 0);
+  EXPECT_NEAR(r.scale_to_full, 0.2 / 0.030, 1e-9);
+  // After 0.12 s the stream has hit the arc: the impact zone wears.
+  double impact = 0, total = 0;
+  for (const auto& z : r.zones) {
+    total += z.archard_m3;
+    if (z.name == "impact") impact = z.archard_m3;
+  }
+  EXPECT_GT(impact, 0.0);
+  EXPECT_NEAR(total, r.archard_m3, 1e-12 * (1 + std::abs(total)));
+  EXPECT_GT(r.mean_fn_n, 0.0);
+  EXPECT_GT(r.max_particles, 100u);
+  EXPECT_EQ(r.seed, 7u);
+}
+
+TEST(ChuteCase, SameSeedSameResult) {
+  design::DesignParams p = design::load_design_params(kStudies / "designs" / "abrasive_g2.toml");
+  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  f.sim_time_s = 0.05;
+  f.window_begin_s = 0.02;
+  f.window_end_s = 0.05;
+  const ChuteCaseResult a = run_chute_case(p, s3_operating_point(), f, 3);
+  const ChuteCaseResult b = run_chute_case(p, s3_operating_point(), f, 3);
+  EXPECT_EQ(a.archard_m3, b.archard_m3);
+  EXPECT_EQ(a.max_particles, b.max_particles);
+  EXPECT_GT(a.archard_m3, 0.0);
+}
+
+TEST(ChuteCase, WrongChuteForScenarioIsAnError) {
+  design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
+  EXPECT_THROW(run_chute_case(p, s3_operating_point(), default_fidelity(Scenario::s3_loading, Fidelity::fast, 0), 1),
+               InputError);
+}
