@@ -624,8 +624,11 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
 }
 
 // ---------------------------------------------------------------------------
-void System::compute_forces() {
+int System::compute_forces(bool kick) {
   const size_t n = size();
+  const double hdt = 0.5 * params_.dt;
+  const double vmax2 = params_.max_speed * params_.max_speed;
+  int bad = 0;
   const double dt = params_.dt;
   const ContactModel& model = params_.model;
   const double ovl = params_.max_overlap_fraction;
@@ -679,23 +682,47 @@ void System::compute_forces() {
         tj_[k] = nxf * (-aj) - cf.roll_torque;
       }
     }
-#pragma omp for schedule(static)
+    const int tid = thread_id();
+    std::vector<WearRecord>& rec = thread_rec_[static_cast<size_t>(tid)];
+    StepTotals& tt = ttot[static_cast<size_t>(tid)];
+#pragma omp for schedule(static) reduction(max : bad)
     for (size_t i = 0; i < n; ++i) {
-      const int tid = thread_id();
       Vec3 F = g * m_[i] + bf_[i];
       Vec3 T;
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
+        if (!nb_touch_[k]) continue;
         F += pf_[k];
         T += ti_[k];
       }
       for (uint32_t q = rev_start_[i]; q < rev_start_[i + 1]; ++q) {
         const uint32_t k = rev_k_[q];
+        if (!nb_touch_[k]) continue;
         F -= pf_[k];
         T += tj_[k];
       }
-      if (!walls_.empty()) wall_contacts_of(i, thread_rec_[static_cast<size_t>(tid)], ttot[static_cast<size_t>(tid)], F, T);
+      if (wc_start_[i] != wc_start_[i + 1]) wall_contacts_of(i, rec, tt, F, T);
+      else ns_[i] = 0;
       f_[i] = F;
       t_[i] = inv_i_[i] > 0 ? T : Vec3{};
+      if (kick) {
+        // second half kick of velocity Verlet, fused into the gather
+        Vec3 v = v_[i] + F * (inv_m_[i] * hdt);
+        const uint8_t fl = flags_[i];
+        if (fl & kLockX) v.x = 0;
+        if (fl & kLockY) v.y = 0;
+        if (fl & kLockZ) v.z = 0;
+        v_[i] = v;
+        if (inv_i_[i] > 0) w_[i] += T * (inv_i_[i] * hdt);
+        const double v2 = norm2(v);
+        if (!(v2 <= vmax2)) {
+          flag_[i] = std::isfinite(v2) && finite(F) ? 3 : 1;
+          bad = 1;
+        } else if (flag_[i]) {
+          bad = 1;
+        }
+      } else if (flag_[i]) {
+        bad = 1;
+      }
     }
   }
   // Book wear in particle order (thread chunks are contiguous and ordered).
@@ -715,6 +742,7 @@ void System::compute_forces() {
     totals_.ft += ttot[static_cast<size_t>(t)].ft;
     totals_.wall_contacts += ttot[static_cast<size_t>(t)].wall_contacts;
   }
+  return bad;
 }
 
 void System::check_blowup() {
@@ -746,14 +774,13 @@ void System::run_steps(int64_t nsteps) {
   if (!forces_valid_) {
     for (auto& w : walls_) w.set_time(time_);
     rebuild();
-    compute_forces();
+    if (compute_forces(false)) check_blowup();
     forces_valid_ = true;
   }
   const double dt = params_.dt;
   const double hdt = 0.5 * dt;
   const int pa = params_.periodic_axis;
   const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
-  const double vmax2 = params_.max_speed * params_.max_speed;
   const int nsens = static_cast<int>(sensor_p_.size());
   double wall_speed = 0;
   for (const auto& w : walls_) wall_speed = std::max(wall_speed, w.max_point_speed());
@@ -818,24 +845,7 @@ void System::run_steps(int64_t nsteps) {
     if (bad) check_blowup();
     const bool reorder = params_.reorder_every > 0 && step_ % params_.reorder_every == 0;
     if (reorder || need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild(reorder);
-    compute_forces();
-#pragma omp parallel for schedule(static) reduction(max : bad) if (n >= params_.parallel_min)
-    for (size_t i = 0; i < n; ++i) {
-      Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
-      const uint8_t fl = flags_[i];
-      if (fl & kLockX) v.x = 0;
-      if (fl & kLockY) v.y = 0;
-      if (fl & kLockZ) v.z = 0;
-      v_[i] = v;
-      if (inv_i_[i] > 0) w_[i] += t_[i] * (inv_i_[i] * hdt);
-      const double v2 = norm2(v);
-      if (!(v2 <= vmax2)) {
-        flag_[i] = std::isfinite(v2) && finite(f_[i]) ? 3 : 1;
-        bad = 1;
-      } else if (flag_[i]) {
-        bad = 1;
-      }
-    }
+    bad = compute_forces(true);
     if (bad) check_blowup();
   }
 }

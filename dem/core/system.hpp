@@ -153,8 +153,9 @@ class System {
  private:
   void rebuild(bool reorder = false);
   void permute(const std::vector<uint32_t>& new2old);
-  void compute_forces();
-  void half_kick();
+  /// Forces at the current positions; with `kick` also the second half
+  /// kick.  Returns nonzero when a particle was flagged (blow-up).
+  int compute_forces(bool kick);
   void check_blowup();
   void wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals& tot, Vec3& F, Vec3& T);
   Vec3 min_image(Vec3 d) const;
