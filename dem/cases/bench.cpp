@@ -68,7 +68,7 @@ BenchResult run_drum_bench(const BenchOptions& o) {
   for (; ztop < Rin; ztop += 1e-3) {
     const double th = 2 * std::acos(-ztop / Rin);
     const double seg = 0.5 * Rin * Rin * (th - std::sin(th)) * (L - 2e-3);
-    if (seg * 0.30 >= vol) break;
+    if (seg * 0.36 >= vol) break;
   }
   const double cell = 8.2e-3;
   const int nx = static_cast<int>(2 * R / cell) + 2, ny = static_cast<int>(L / cell) + 2,
@@ -85,9 +85,9 @@ BenchResult run_drum_bench(const BenchOptions& o) {
   std::uniform_real_distribution<double> uzz(-Rin, ztop);
   for (double r : rs) {
     bool placed = false;
-    for (int attempt = 0; attempt < 20000 && !placed; ++attempt) {
+    for (int attempt = 0; attempt < 40000 && !placed; ++attempt) {
       const Vec3 p{ux(rng), std::uniform_real_distribution<double>(-L / 2 + r + 0.3e-3, L / 2 - r - 0.3e-3)(rng),
-                   attempt < 5000 ? uzz(rng) : uz(rng) * (attempt < 10000 ? 1.0 : -1.0)};
+                   attempt < 20000 ? uzz(rng) : uz(rng) * (attempt < 30000 ? 1.0 : -1.0)};
       if (p.x * p.x + p.z * p.z > (R - r - 0.5e-3) * (R - r - 0.5e-3)) continue;
       int c[3];
       cidx(p, c);
@@ -117,10 +117,10 @@ BenchResult run_drum_bench(const BenchOptions& o) {
     }
     if (!placed) throw SimulationError("bench: could not insert all particles into the drum");
   }
-  // Settle with the drum at rest: 80 % of the settle steps under 20 g to
+  // Settle with the drum at rest: 80 % of the settle steps under 50 g to
   // compact the loose insertion quickly, then 20 % under 1 g; then rotate.
   const int64_t fast = o.settle_steps * 4 / 5;
-  sys.mutable_params().gravity = {0, 0, -20 * 9.81};
+  sys.mutable_params().gravity = {0, 0, -50 * 9.81};
   sys.run_steps(fast);
   sys.mutable_params().gravity = {0, 0, -9.81};
   sys.run_steps(o.settle_steps - fast);
