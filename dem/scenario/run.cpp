@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -321,8 +322,8 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
     record_row();
     if (sc.vtk_every > 0) write_frame();
   }
-  Progress prog("simulate", sc.duration, false);
-  if (!opt.progress) (void)0;
+  std::optional<Progress> prog;
+  if (opt.progress) prog.emplace("simulate", sc.duration, false);
   const auto t0 = std::chrono::steady_clock::now();
   int64_t psteps = 0;
   auto next_multiple = [](int64_t s, int64_t every) { return every > 0 ? (s / every + 1) * every : INT64_MAX; };
@@ -376,16 +377,16 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (sc.vtk_every > 0 && (k % sc.vtk_every == 0)) write_frame();
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (ck_every > 0 && k % ck_every == 0 && k < total) write_checkpoint(elapsed);
-    prog.update(t, fmt::format("{} particles, {:.3g} p-steps/s", sys.size(), elapsed > 0 ? psteps / elapsed : 0.0));
+    if (prog) prog->update(t, fmt::format("{} particles, {:.3g} p-steps/s", sys.size(), elapsed > 0 ? psteps / elapsed : 0.0));
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (sys.step_count() < total) {
     // stopped early on request (--stop-at): leave a checkpoint to restart from
     write_checkpoint(elapsed);
-    prog.finish("stopped");
+    if (prog) prog->finish("stopped");
     return {{"stopped_at_s", sys.time()}, {"checkpoint", (out / "checkpoint.bin").string()}};
   }
-  prog.finish();
+  if (prog) prog->finish();
   if (sc.vtk_every > 0 && (st.particle_frames.empty() || st.particle_frames.back().first < sys.time())) write_frame();
   // outputs
   {
