@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <random>
 
 #include <fmt/format.h>
@@ -198,6 +199,25 @@ class Feeder {
   double inserted_ = 0;
 };
 
+/// Wall meshes by (design, options), so that every evaluation of one design
+/// in a process runs on the identical wall.  CGAL's constrained Delaunay
+/// triangulation resolves the many cocircular lattice/ring points in an
+/// order that depends on memory addresses: two meshes of the same design in
+/// one process could differ in some diagonals (same vertices), which moved
+/// the wear by ~2 % (see docs/studies.md, "Known limits").
+mesher::WallMesh cached_wall_mesh(const design::Design& d, const mesher::MeshOptions& mo) {
+  static std::mutex mu;
+  static std::map<std::string, mesher::WallMesh> cache;
+  const std::string key = design::design_to_toml(d.params) +
+                          fmt::format("|{}|{}|{}|{}", mo.max_edge_m, mo.slice_width_m, mo.include_sides,
+                                      mo.chord_error_m);
+  std::lock_guard<std::mutex> lock(mu);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  if (cache.size() > 32) cache.clear();
+  return cache.emplace(key, mesher::build_wall_mesh(d, mo)).first->second;
+}
+
 }  // namespace
 
 ChuteCaseResult run_chute_case(const design::DesignParams& params, const OperatingPoint& op,
@@ -227,14 +247,12 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     mo.slice_width_m = fid.slice_width_m;
     mo.include_sides = false;
   }
-  {
-    // build_design lays the texture over the default region; for slices the
-    // mesher re-lays it periodically in the strip.
-    d = design::build_design(params);
-  }
+  // build_design lays the texture over the default region; for slices the
+  // mesher re-lays it periodically in the strip.
+  d = design::build_design(params);
   ChuteCaseResult res;
   res.seed = seed;
-  res.mesh = mesher::build_wall_mesh(d, mo);
+  res.mesh = cached_wall_mesh(d, mo);
   const design::ChuteSurface& surf = d.surface;
   const double width = slice ? fid.slice_width_m : surf.params().bottom_width_m;
   res.scale_to_full = slice ? surf.params().bottom_width_m / fid.slice_width_m : 1.0;
