@@ -9,6 +9,7 @@
 #include <fmt/ranges.h>
 
 #include "design/util/atomic_file.hpp"
+#include "design/util/gnuplot.hpp"
 #include "design/util/metadata.hpp"
 #include "optimize/run.hpp"
 
@@ -68,21 +69,9 @@ std::string candidates_csv(const Study& s, const RunResult& r) {
   return o.str();
 }
 
-bool have_gnuplot() {
-  const char* g = std::getenv("BIONICWEAR_GNUPLOT");
-  const std::string exe = g ? g : "/usr/bin/gnuplot";
-  return fs::exists(exe);
-}
-
 void run_gnuplot(const fs::path& dir, const std::string& script, RunResult& res) {
-  const char* g = std::getenv("BIONICWEAR_GNUPLOT");
-  const std::string exe = g ? g : "/usr/bin/gnuplot";
-  if (!have_gnuplot()) {
-    res.warnings.push_back("gnuplot not found (" + exe + "): PNG plots skipped, data and .gp scripts written");
-    return;
-  }
-  const std::string cmd = fmt::format("cd '{}' && '{}' '{}' > /dev/null 2>&1", dir.string(), exe, script);
-  if (std::system(cmd.c_str()) != 0) res.warnings.push_back("gnuplot failed on " + script);
+  std::string warning;
+  if (!run_gnuplot_file(dir, script, &warning)) res.warnings.push_back(warning);
 }
 
 void write_plots(const Study& s, RunResult& res, const fs::path& dir) {

@@ -7,12 +7,14 @@
 #include <fmt/format.h>
 
 #include "design/util/error.hpp"
+#include "dem/wear/analytic/contact_models.hpp"
 
 namespace bionicwear::dem {
 
-/// Rayleigh time step [s], Eq. 5.17: t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766).
+/// Rayleigh time step [s], Eq. 5.17: t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766)
+/// (the analytic library's implementation, validated inputs).
 inline double rayleigh_step(double radius_m, double density_kg_m3, double shear_modulus_pa, double poisson) {
-  return M_PI * radius_m * std::sqrt(density_kg_m3 / shear_modulus_pa) / (0.1631 * poisson + 0.8766);
+  return analytic::rayleigh_time_step(radius_m, density_kg_m3, shear_modulus_pa, poisson);
 }
 
 /// Largest step the thesis found stable: 1.87 t_R.
