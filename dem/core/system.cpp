@@ -68,6 +68,10 @@ size_t System::add_particle(const ParticleInit& p) {
   slots_.resize(slots_.size() + kMaxWallContacts);
   ns_.push_back(0);
   flag_.push_back(0);
+  // Keep the pair history valid for the next rebuild: the new particle gets
+  // an empty list (otherwise the size mismatch dropped every tangential
+  // spring each time a factory inserted particles).
+  if (nb_start_.size() == x_.size()) nb_start_.push_back(nb_start_.back());
   need_rebuild_ = true;
   return x_.size() - 1;
 }
