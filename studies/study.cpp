@@ -71,7 +71,10 @@ struct Stats {
 Stats stats(const std::vector<double>& v) {
   Stats s;
   s.n = static_cast<int>(v.size());
-  if (v.empty()) return s;
+  if (v.empty()) {
+    s.mean = std::nan("");  // e.g. a throughput ratio before any mass reached the outlet
+    return s;
+  }
   s.mean = std::accumulate(v.begin(), v.end(), 0.0) / s.n;
   if (s.n > 1) {
     double ss = 0;
@@ -81,7 +84,9 @@ Stats stats(const std::vector<double>& v) {
   return s;
 }
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+double jget(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
 std::string pm(double mean, double se, const char* f = "{:.3g}") {
+  if (!std::isfinite(mean)) return "–";
   std::string s = fmt::format(fmt::runtime(f), mean);
   if (std::isfinite(se)) s += " ± " + fmt::format(fmt::runtime(f), se);
   return s;
@@ -490,7 +495,7 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
   std::string gp;
   for (const char* term : {"pngcairo size 900,600", "svg size 900,600"}) {
     const std::string ext = std::string(term).substr(0, 3) == "png" ? "png" : "svg";
-    gp += fmt::format("set terminal {}\nset datafile separator ','\nset key left top\nset grid\n", term);
+    gp += fmt::format("set terminal {} noenhanced\nset datafile separator ','\nset key left top\nset grid\n", term);
     gp += fmt::format("set output 'wear_vs_time.{}'\nset xlabel 'time (s)'\nset ylabel '{} (m^3, full width)'\n"
                       "set title '{}: cumulative wear (window {:.2f}-{:.2f} s)'\nplot {}\n",
                       ext, s3 ? "Archard wear volume" : "impact wear volume", s.name,
@@ -508,7 +513,7 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
                          std::isfinite(sums[i].wear.se) ? sums[i].wear.se : 0.0, sums[0].wear.mean);
     write_file_atomic(out / "sensitivity.dat", dat);
     for (const char* ext : {"png", "svg"}) {
-      gp += fmt::format("set terminal {} size 900,600\nset datafile separator whitespace\nset output 'sensitivity.{}'\n"
+      gp += fmt::format("set terminal {} size 900,600 noenhanced\nset datafile separator whitespace\nset output 'sensitivity.{}'\n"
                         "set xlabel '{} (mm)'\nset ylabel 'wear volume over the window (m^3)'\n"
                         "set title '{}: wear vs {}'\nset yrange [0:*]\n"
                         "plot 'sensitivity.dat' using 1:2:3 with yerrorlines lw 2 title 'bionic', "
@@ -522,7 +527,7 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
     if (r.design != s.smooth.name && r.design != s.designs.front().name) continue;
     const std::string f = fs::relative(r.dir / "wear_map.csv", out).string();
     gp += fmt::format(
-        "set terminal pngcairo size 1100,500\nset datafile separator ','\nset output 'wear_map_{}.png'\n"
+        "set terminal pngcairo size 1100,500 noenhanced\nset datafile separator ','\nset output 'wear_map_{}.png'\n"
         "set xlabel 's along the flow (m)'\nset ylabel 'w across (m)'\nset cblabel 'wear depth (m)'\n"
         "set title '{}: wear depth over the window'\nset palette rgb 33,13,10\n"
         "plot '{}' every ::1 using 1:2:3 with points pt 5 ps 0.3 palette notitle\n",
@@ -621,9 +626,9 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       const Stats thr = paired_ratio(sums[0].per_seed_outlet, sums[i].per_seed_outlet);
       const auto th = thesis_reduction_percent(sums[i].name);
       nlohmann::json c = sums[i].to_json(s);
-      c["reduction_percent"] = red.mean;
+      c["reduction_percent"] = jnum(red.mean);
       c["reduction_se_percent"] = jnum(red.se);
-      c["throughput_ratio"] = thr.mean;
+      c["throughput_ratio"] = jnum(thr.mean);
       c["throughput_ratio_se"] = jnum(thr.se);
       c["thesis_reduction_percent"] = th ? nlohmann::json(*th) : nlohmann::json(nullptr);
       if (!s.parameter.empty()) c["parameter_value_mm"] = sums[i].x;
@@ -659,8 +664,9 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
     std::vector<std::string> znames;
     for (const auto& [z, st] : sums[0].zone_rates) znames.push_back(z);
     for (const auto& z : znames) report += " " + z + " |";
-    report += "\n|---|" + std::string(znames.size() * 4, '-') + "\n";
-    for (auto& z : znames) (void)z;
+    report += "\n|---|";
+    for (size_t k = 0; k < znames.size(); ++k) report += "---|";
+    report += "\n";
     for (const auto& d : sums) {
       report += "| " + d.name + " |";
       for (const auto& z : znames) {
@@ -687,18 +693,18 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
     report += "## Fidelity ladder\n\n| level | wear ratio bionic/smooth | throughput ratio | deviation of the wear "
               "ratio vs the finest level |\n|---|---|---|---|\n";
     const auto& finest = levels_json.back();
-    const double ref = finest.contains("bionic") ? 1 - finest["bionic"]["reduction_percent"].get<double>() / 100 : 0;
+    const double ref = finest.contains("bionic") ? 1 - jget(finest["bionic"]["reduction_percent"]) / 100 : 0;
     nlohmann::json ladder = nlohmann::json::array();
     for (const auto& lj : levels_json) {
       if (!lj.contains("bionic")) continue;
-      const double ratio = 1 - lj["bionic"]["reduction_percent"].get<double>() / 100;
+      const double ratio = 1 - jget(lj["bionic"]["reduction_percent"]) / 100;
       const double dev = ref > 0 ? 100 * (ratio - ref) / ref : std::nan("");
       ladder.push_back({{"fidelity", lj["fidelity"]},
                         {"wear_ratio", ratio},
                         {"throughput_ratio", lj["bionic"]["throughput_ratio"]},
                         {"deviation_percent", jnum(dev)}});
       report += fmt::format("| {} | {:.3f} | {:.3f} | {:+.1f} % |\n", lj["fidelity"].get<std::string>(), ratio,
-                            lj["bionic"]["throughput_ratio"].get<double>(), dev);
+                            jget(lj["bionic"]["throughput_ratio"]), dev);
     }
     summary["ladder"] = ladder;
     report += "\n";

@@ -1,4 +1,6 @@
 // bionicwear study FILE [--fidelity full|slice|fast] -o DIR
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "design/util/error.hpp"
@@ -25,12 +27,13 @@ void add_study_command(CLI::App& app) {
     if (!o->fidelity.empty()) f = studies::fidelity_from_string("--fidelity", o->fidelity);
     const studies::StudySpec spec = studies::load_study(o->file, f);
     const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet});
+    auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
     if (summary.contains("reduction_percent"))
       fmt::print("{}: {} fidelity, wear reduction {:.1f} % (bionic {} vs smooth {}), throughput ratio {:.3f}; "
                  "report: {}/report.md\n",
-                 spec.name, summary["fidelity"].get<std::string>(), summary["reduction_percent"].get<double>(),
+                 spec.name, summary["fidelity"].get<std::string>(), num(summary["reduction_percent"]),
                  summary["bionic"]["name"].get<std::string>(), summary["smooth"]["name"].get<std::string>(),
-                 summary["throughput_ratio"].get<double>(), o->out);
+                 num(summary["throughput_ratio"]), o->out);
     else
       fmt::print("{}: done; report: {}/report.md\n", spec.name, o->out);
   });
