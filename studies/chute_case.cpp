@@ -80,6 +80,7 @@ FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m) {
     case Fidelity::fast:
       fs.slice_width_m = slice;
       fs.stiffness_scale = 0.01;
+      fs.chord_error_m = 5e-5;  // half the triangles of 0.01 mm; bump volume -0.1 % (docs/geometry.md)
       fs.sim_time_s = s3 ? 0.9 : 0.7;
       fs.window_begin_s = s3 ? 0.5 : 0.35;
       fs.window_end_s = s3 ? 0.9 : 0.7;
@@ -243,6 +244,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   design::Design d;
   mesher::MeshOptions mo;
   mo.max_edge_m = fid.max_edge_m;
+  mo.chord_error_m = fid.chord_error_m;
   if (slice) {
     mo.slice_width_m = fid.slice_width_m;
     mo.include_sides = false;

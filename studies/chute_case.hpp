@@ -78,6 +78,7 @@ struct FidelitySettings {
   double stiffness_scale = 1.0;   ///< shear moduli multiplied by this (fast: 0.01)
   double dt_s = 0;                ///< 0 = thesis step (S3 1.5e-6, S4 1e-6) x stiffness_scale^(-2/5)
   double max_edge_m = 0;          ///< 0 = the design's
+  double chord_error_m = 0;       ///< bump facet deviation; 0 = the design's (fast: 0.05 mm)
   double series_every_s = 0.01;   ///< time-series cadence
   double skin_m = 0;              ///< Verlet skin; 0 = 0.4 x the largest radius
 };

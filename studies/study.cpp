@@ -61,6 +61,7 @@ void read_fidelity_table(KeyChecker& k, FidelitySettings& f) {
   if (auto sw = k.number("slice_width_mm")) f.slice_width_m = *sw * 1e-3;
   f.dt_s = k.number("dt_s", f.dt_s);
   if (auto me = k.number("max_edge_mm")) f.max_edge_m = *me * 1e-3;
+  if (auto ce = k.number("chord_error_mm")) f.chord_error_m = *ce * 1e-3;
   f.series_every_s = k.number("series_every_s", f.series_every_s);
 }
 
@@ -150,7 +151,8 @@ nlohmann::json case_config(const StudySpec& s, const design::DesignParams& d, co
                         {"window_s", {f.window_begin_s, f.window_end_s}},
                         {"stiffness_scale", f.stiffness_scale},
                         {"dt_s", f.dt_s},
-                        {"max_edge_m", f.max_edge_m}}},
+                        {"max_edge_m", f.max_edge_m},
+                        {"chord_error_m", f.chord_error_m}}},
           {"operating", s.resolved.value("operating", nlohmann::json::object())},
           {"seed", seed},
           {"version", run_metadata()["version"]}};
@@ -172,6 +174,7 @@ FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const desi
     if (o.slice_width_m > 0) f.slice_width_m = o.slice_width_m;
     f.dt_s = o.dt_s;
     f.max_edge_m = o.max_edge_m;
+    f.chord_error_m = o.chord_error_m;
     f.series_every_s = o.series_every_s;
   }
   return f;
