@@ -13,6 +13,7 @@
 #include "dem/contact/timestep.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/wall.hpp"
+#include "dem/wear/analytic/contact_models.hpp"
 #include "design/util/error.hpp"
 #include "mesher/mesher.hpp"
 
@@ -122,6 +123,13 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"seed", seed}};
 }
 
+std::array<double, 2> triangle_sw(const mesher::WallMesh& m, std::size_t t) {
+  std::array<double, 2> c{0, 0};
+  for (const auto v : m.triangles[t])
+    for (int k = 0; k < 2; ++k) c[static_cast<size_t>(k)] += m.surface_coords[v][static_cast<size_t>(k)] / 3;
+  return c;
+}
+
 namespace {
 
 Vec3 v3(const design::Vec3& a) { return {a[0], a[1], a[2]}; }
@@ -134,15 +142,9 @@ class Feeder {
   Feeder(const OperatingPoint& op, Vec3 centre, Vec3 along, Vec3 across_xz, double width, double rate,
          std::uint64_t seed)
       : op_(op), centre_(centre), along_(along), across_(across_xz), width_(width), rate_(rate), rng_(seed) {
-    double total_n = 0;
-    for (size_t k = 0; k < op.radii_m.size(); ++k) {
-      const double m = 4.0 / 3.0 * M_PI * std::pow(op.radii_m[k], 3) * op.ore_density;
-      total_n += op.mass_fractions[k] / m;
-    }
-    for (size_t k = 0; k < op.radii_m.size(); ++k) {
-      const double m = 4.0 / 3.0 * M_PI * std::pow(op.radii_m[k], 3) * op.ore_density;
-      number_fraction_.push_back(op.mass_fractions[k] / m / total_n);
-    }
+    // Number fractions from mass fractions (discrete_distribution normalises).
+    for (size_t k = 0; k < op.radii_m.size(); ++k)
+      number_fraction_.push_back(op.mass_fractions[k] / analytic::sphere_mass(op.radii_m[k], op.ore_density));
   }
 
   /// Inserts the mass due up to time t at random positions in the box,
@@ -176,7 +178,7 @@ class Feeder {
         if (norm2(p - q) < (r + rq) * (r + rq)) { ok = false; break; }
       if (!ok) { ++fails; continue; }
       near.emplace_back(p, r);
-      mass += 4.0 / 3.0 * M_PI * r * r * r * op_.ore_density;
+      mass += analytic::sphere_mass(r, op_.ore_density);
     }
     for (size_t k = n_old; k < near.size(); ++k) {
       dem::ParticleInit pi;
@@ -324,14 +326,8 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   std::vector<int> tri_zone(nt, 0);
   for (size_t t = 0; t < nt; ++t) {
     int z = res.mesh.zone.empty() ? 0 : res.mesh.zone[t];
-    if (zn[static_cast<size_t>(z)] == "texture" && !res.mesh.surface_coords.empty()) {
-      double s = 0, w = 0;
-      for (int k = 0; k < 3; ++k) {
-        s += res.mesh.surface_coords[res.mesh.triangles[t][static_cast<size_t>(k)]][0] / 3;
-        w += res.mesh.surface_coords[res.mesh.triangles[t][static_cast<size_t>(k)]][1] / 3;
-      }
-      z = static_cast<int>(surf.zone_at(s, 0.0));
-    }
+    if (zn[static_cast<size_t>(z)] == "texture" && !res.mesh.surface_coords.empty())
+      z = static_cast<int>(surf.zone_at(triangle_sw(res.mesh, t)[0], 0.0));
     tri_zone[t] = z;
   }
 
@@ -430,9 +426,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     const double bin = 0.025;
     std::map<long, std::pair<double, double>> bins;  // volume, area
     for (size_t k = 0; k < nt; ++k) {
-      double s = 0;
-      for (int j = 0; j < 3; ++j) s += res.mesh.surface_coords[res.mesh.triangles[k][static_cast<size_t>(j)]][0] / 3;
-      auto& b = bins[static_cast<long>(std::floor(s / bin))];
+      auto& b = bins[static_cast<long>(std::floor(triangle_sw(res.mesh, k)[0] / bin))];
       b.first += res.tri_wear_m3[k];
       b.second += wall.area(k);
     }

@@ -126,6 +126,10 @@ struct ChuteCaseResult {
   nlohmann::json to_json() const;       ///< without series and per-triangle data
 };
 
+/// (s, w) of the centroid of triangle t from mesh.surface_coords (metres).
+/// @pre mesh.surface_coords is filled (mesher::build_wall_mesh does).
+std::array<double, 2> triangle_sw(const mesher::WallMesh& mesh, std::size_t t);
+
 /// Called now and then with (simulated time, total time, particles).
 using CaseProgress = std::function<void(double, double, std::size_t)>;
 

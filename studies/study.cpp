@@ -13,6 +13,7 @@
 #include "design/util/gnuplot.hpp"
 #include "design/util/metadata.hpp"
 #include "design/util/progress.hpp"
+#include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
@@ -124,19 +125,9 @@ std::string wear_map_csv(const ChuteCaseResult& r) {
   const auto& m = r.mesh;
   if (m.surface_coords.empty()) return s;
   for (size_t t = 0; t < m.num_triangles(); ++t) {
-    double cs = 0, cw = 0;
-    for (int k = 0; k < 3; ++k) {
-      cs += m.surface_coords[m.triangles[t][static_cast<size_t>(k)]][0] / 3;
-      cw += m.surface_coords[m.triangles[t][static_cast<size_t>(k)]][1] / 3;
-    }
-    const auto& a = m.vertices[m.triangles[t][0]];
-    const auto& b = m.vertices[m.triangles[t][1]];
-    const auto& c = m.vertices[m.triangles[t][2]];
-    const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-    const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-    const double area = 0.5 * std::sqrt(std::pow(uy * vz - uz * vy, 2) + std::pow(uz * vx - ux * vz, 2) +
-                                        std::pow(ux * vy - uy * vx, 2));
-    s += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g}\n", cs, cw, area > 0 ? r.tri_wear_m3[t] / area : 0.0, area);
+    const auto sw = triangle_sw(m, t);
+    const double area = mesher::triangle_area(m, t);
+    s += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g}\n", sw[0], sw[1], area > 0 ? r.tri_wear_m3[t] / area : 0.0, area);
   }
   return s;
 }
