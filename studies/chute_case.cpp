@@ -130,6 +130,38 @@ std::array<double, 2> triangle_sw(const mesher::WallMesh& m, std::size_t t) {
   return c;
 }
 
+ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
+  ChuteCaseResult r;
+  r.window_s = j["window_s"];
+  r.archard_m3 = j["archard_m3"];
+  r.impact_mass_kg = j["impact_mass_kg"];
+  r.cutting_j = j["cutting_J"];
+  r.deformation_j = j["deformation_J"];
+  r.outlet_rate_kg_s = j["outlet_rate_kg_s"];
+  r.feed_rate_kg_s = j["feed_rate_kg_s"];
+  r.feed_shortfalls = j.value("feed_shortfalls", 0);
+  r.mean_fn_n = j["mean_normal_force_N"];
+  r.mean_ft_n = j["mean_tangential_force_N"];
+  r.max_depth_rate_m_s = j["max_depth_rate_m_s"];
+  r.scale_to_full = j["scale_to_full"];
+  r.max_particles = j["max_particles"];
+  r.steps = j["steps"];
+  r.particle_steps = j["particle_steps"];
+  r.wall_s = j["wall_s"];
+  r.seed = j["seed"];
+  for (const auto& z : j["zones"]) {
+    ZoneTotals zt;
+    zt.name = z["zone"];
+    zt.archard_m3 = z["archard_m3"];
+    zt.cutting_j = z["cutting_J"];
+    zt.deformation_j = z["deformation_J"];
+    zt.impact_mass_kg = z["impact_mass_kg"];
+    zt.area_m2 = z["area_m2"];
+    r.zones.push_back(zt);
+  }
+  return r;
+}
+
 namespace {
 
 Vec3 v3(const design::Vec3& a) { return {a[0], a[1], a[2]}; }

@@ -124,6 +124,9 @@ struct ChuteCaseResult {
   double particle_steps = 0, wall_s = 0;
   std::uint64_t seed = 0;
   nlohmann::json to_json() const;       ///< without series and per-triangle data
+  /// Inverse of to_json() for the scalar results (series, mesh and
+  /// per-triangle data stay empty).
+  static ChuteCaseResult from_json(const nlohmann::json& j);
 };
 
 /// (s, w) of the centroid of triangle t from mesh.surface_coords (metres).

@@ -350,32 +350,7 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
     std::ifstream in(rj);
     nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
     if (!j.is_discarded() && j.value("config", nlohmann::json()) == cfg) {
-      ChuteCaseResult& r = cr.result;
-      const auto& rr = j["result"];
-      r.window_s = rr["window_s"];
-      r.archard_m3 = rr["archard_m3"];
-      r.impact_mass_kg = rr["impact_mass_kg"];
-      r.cutting_j = rr["cutting_J"];
-      r.deformation_j = rr["deformation_J"];
-      r.outlet_rate_kg_s = rr["outlet_rate_kg_s"];
-      r.feed_rate_kg_s = rr["feed_rate_kg_s"];
-      r.mean_fn_n = rr["mean_normal_force_N"];
-      r.mean_ft_n = rr["mean_tangential_force_N"];
-      r.max_depth_rate_m_s = rr["max_depth_rate_m_s"];
-      r.scale_to_full = rr["scale_to_full"];
-      r.wall_s = rr["wall_s"];
-      r.particle_steps = rr["particle_steps"];
-      r.seed = seed;
-      for (const auto& z : rr["zones"]) {
-        ZoneTotals zt;
-        zt.name = z["zone"];
-        zt.archard_m3 = z["archard_m3"];
-        zt.cutting_j = z["cutting_J"];
-        zt.deformation_j = z["deformation_J"];
-        zt.impact_mass_kg = z["impact_mass_kg"];
-        zt.area_m2 = z["area_m2"];
-        r.zones.push_back(zt);
-      }
+      cr.result = ChuteCaseResult::from_json(j["result"]);
       if (!opts.quiet) fmt::print(stderr, "[{}/{}] {} {} seed {}: read back from {}\n", index, total, d.name,
                                   to_string(level), seed, rj.string());
       return cr;
