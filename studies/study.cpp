@@ -64,6 +64,7 @@ void read_fidelity_table(KeyChecker& k, FidelitySettings& f) {
   if (auto me = k.number("max_edge_mm")) f.max_edge_m = *me * 1e-3;
   if (auto ce = k.number("chord_error_mm")) f.chord_error_m = *ce * 1e-3;
   f.series_every_s = k.number("series_every_s", f.series_every_s);
+  if (auto sk = k.number("skin_mm")) f.skin_m = *sk * 1e-3;
 }
 
 struct Stats {

@@ -43,6 +43,7 @@ int System::add_wall(Wall w) {
   walls_.push_back(std::move(w));
   walls_.back().set_time(time_);
   need_rebuild_ = true;
+  bins_reach_ = 0;  // bins of the new wall are built at the next rebuild
   return static_cast<int>(walls_.size() - 1);
 }
 
@@ -220,9 +221,13 @@ void System::permute(const std::vector<uint32_t>& new2old) {
 void System::rebuild(bool reorder) {
   const size_t n = size();
   const double rmax = std::max(max_radius(), 1e-12);
-  if (skin_ <= 0) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
-  if (rebuilds_ == 0)
-    for (auto& w : walls_) w.build_bins(2 * rmax + skin_);
+  if (skin_ <= 0 && (params_.skin > 0 || n > 0)) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
+  // Triangle bins sized for the largest query reach; rebuilt when a larger
+  // particle arrives (a factory starts from an empty system).
+  if (rmax + skin_ > bins_reach_) {
+    bins_reach_ = rmax + skin_;
+    for (auto& w : walls_) w.build_bins(bins_reach_);
+  }
   ++rebuilds_;
   if (reorder && size() > 1) {
     // Sort by a coarse cell key (cells of 4 max diameters, z-y-x order) so
@@ -253,7 +258,14 @@ void System::rebuild(bool reorder) {
   if (old_start.size() != n + 1) old_start.clear();
 
   // --- cell list ---
-  double cs = 2 * rmax + skin_;
+  // Cells of half the largest cutoff (2 rmax + skin); each particle visits
+  // the cells its own cutoff r_i + rmax + skin reaches, so a small particle
+  // in a polydisperse bed scans a much smaller volume than a 27-cell
+  // stencil of the largest cutoff.  The grid spans the particles' bounding
+  // box; along a periodic axis it spans the period and wraps.  A sparse
+  // stream (a chute) fills few of the cells, so the cap is generous.
+  const double cut_max = 2 * rmax + skin_;
+  double cs = 0.5 * cut_max;
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (size_t i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
@@ -261,94 +273,141 @@ void System::rebuild(bool reorder) {
       hi[k] = std::max(hi[k], x_[i][k]);
     }
   const int pa = params_.periodic_axis;
+  const double plen = pa >= 0 ? params_.periodic_hi - params_.periodic_lo : 0;
   int dims[3] = {1, 1, 1};
-  bool wrap = false;
+  double h[3] = {cs, cs, cs};
   for (;;) {
     double cells = 1;
     for (int k = 0; k < 3; ++k) {
       if (k == pa) {
-        const double L = params_.periodic_hi - params_.periodic_lo;
-        dims[k] = static_cast<int>(std::floor(L / cs));
-        wrap = dims[k] >= 3;
-        if (!wrap) dims[k] = 1;
+        dims[k] = std::max(1, static_cast<int>(std::floor(plen / cs)));
         lo[k] = params_.periodic_lo;
+        h[k] = plen / dims[k];
       } else {
         dims[k] = n ? std::max(1, static_cast<int>((hi[k] - lo[k]) / cs) + 1) : 1;
+        h[k] = cs;
       }
       cells *= dims[k];
     }
-    if (cells <= 2.0 * static_cast<double>(n) + 1024) break;
-    cs *= 1.3;
+    if (cells <= 16.0 * static_cast<double>(n) + 4096) break;
+    cs *= 1.25;
   }
-  const double csp = (pa >= 0 && wrap) ? (params_.periodic_hi - params_.periodic_lo) / dims[pa] : cs;
   const size_t ncell = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  // cell coordinate along k of a coordinate (wrapped into the period)
+  auto coord = [&](double x, int k) {
+    if (k == pa) {
+      x -= params_.periodic_lo;
+      x -= plen * std::floor(x / plen);
+      return std::min(static_cast<int>(x / h[k]), dims[k] - 1);
+    }
+    return std::clamp(static_cast<int>(std::floor((x - lo[k]) / h[k])), 0, dims[k] - 1);
+  };
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
-  auto cell_coord = [&](const Vec3& p, int k) {
-    const double h = (k == pa && wrap) ? csp : cs;
-    return std::clamp(static_cast<int>(std::floor((p[k] - lo[k]) / h)), 0, dims[k] - 1);
-  };
   for (size_t i = 0; i < n; ++i) {
-    const int c0 = cell_coord(x_[i], 0), c1 = cell_coord(x_[i], 1), c2 = cell_coord(x_[i], 2);
-    cell_of_[i] = static_cast<uint32_t>((static_cast<size_t>(c2) * dims[1] + c1) * dims[0] + c0);
+    cell_of_[i] = static_cast<uint32_t>((static_cast<size_t>(coord(x_[i].z, 2)) * dims[1] + coord(x_[i].y, 1)) *
+                                            dims[0] +
+                                        coord(x_[i].x, 0));
     ++cell_start_[cell_of_[i] + 1];
   }
   for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(n);
+  // Packed copy in cell order (position, radius, index) for streaming scans.
+  struct Packed {
+    Vec3 x;
+    double r;
+  };
+  std::vector<Packed> packed(n);
   {
     std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<uint32_t>(i);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t s = fill[cell_of_[i]]++;
+      cell_items_[s] = static_cast<uint32_t>(i);
+      packed[s] = {x_[i], r_[i]};
+    }
   }
 
-  // --- pairs: count, then fill; per-i lists sorted ascending ---
-  std::vector<uint32_t> cnt(n + 1, 0);
-  auto scan = [&](size_t i, uint32_t* out) -> uint32_t {
-    const size_t c = cell_of_[i];
-    const int cx = static_cast<int>(c % dims[0]), cy = static_cast<int>((c / dims[0]) % dims[1]),
-              cz = static_cast<int>(c / (static_cast<size_t>(dims[0]) * dims[1]));
-    uint32_t m = 0;
-    const int ext[3] = {std::min(dims[0], 3), std::min(dims[1], 3), std::min(dims[2], 3)};
-    for (int dz = 0; dz < ext[2]; ++dz)
-      for (int dy = 0; dy < ext[1]; ++dy)
-        for (int dx = 0; dx < ext[0]; ++dx) {
-          int q[3] = {cx + (ext[0] == 3 ? dx - 1 : dx - cx), cy + (ext[1] == 3 ? dy - 1 : dy - cy),
-                      cz + (ext[2] == 3 ? dz - 1 : dz - cz)};
-          bool ok = true;
-          for (int k = 0; k < 3; ++k) {
-            if (q[k] < 0 || q[k] >= dims[k]) {
-              if (k == pa && wrap) q[k] = (q[k] + dims[k]) % dims[k];
-              else ok = false;
-            }
-          }
-          if (!ok) continue;
-          const size_t cc = (static_cast<size_t>(q[2]) * dims[1] + q[1]) * dims[0] + q[0];
-          for (uint32_t s = cell_start_[cc]; s < cell_start_[cc + 1]; ++s) {
-            const uint32_t j = cell_items_[s];
-            if (j <= i) continue;
-            const double cut = r_[i] + r_[j] + skin_;
-            if (norm2(min_image(x_[i] - x_[j])) < cut * cut) {
-              if (out) out[m] = j;
-              ++m;
-            }
-          }
-        }
-    if (out) std::sort(out, out + m);
-    return m;
+  // --- pairs: one pass, per-thread buffers, per-i lists sorted ascending ---
+  // Cell range along k of particle i: [a, b]; along the periodic axis a
+  // range as long as the period visits every cell once (min image decides).
+  auto range = [&](double x, double c, int k, int& a, int& b) {
+    if (k == pa) {
+      x -= params_.periodic_lo;
+      x -= plen * std::floor(x / plen);
+      a = static_cast<int>(std::floor((x - c) / h[k]));
+      b = static_cast<int>(std::floor((x + c) / h[k]));
+      if (b - a + 1 >= dims[k]) {
+        a = 0;
+        b = dims[k] - 1;
+      }
+      return;
+    }
+    a = std::max(0, static_cast<int>(std::floor((x - c - lo[k]) / h[k])));
+    b = std::min(dims[k] - 1, static_cast<int>(std::floor((x + c - lo[k]) / h[k])));
   };
-  // With fewer than 3 cells along an axis every cell is visited, so no
-  // pair is seen twice; with >= 3 the 27-stencil is exact.
-#pragma omp parallel for schedule(static) if (n >= params_.parallel_min)
-  for (size_t i = 0; i < n; ++i) cnt[i + 1] = scan(i, nullptr);
+  auto wrapc = [&](int q, int k) { return k == pa ? ((q % dims[k]) + dims[k]) % dims[k] : q; };
+  const double rmx = rmax;
+  auto scan = [&](size_t i, std::vector<uint32_t>& out) -> uint32_t {
+    const size_t first = out.size();
+    const Vec3 xi = x_[i];
+    const double ri = r_[i];
+    const double ci = ri + rmx + skin_;
+    int a[3], b[3];
+    for (int k = 0; k < 3; ++k) range(xi[k], ci, k, a[k], b[k]);
+    for (int z = a[2]; z <= b[2]; ++z) {
+      const size_t cz = static_cast<size_t>(wrapc(z, 2));
+      for (int y = a[1]; y <= b[1]; ++y) {
+        const size_t cy = static_cast<size_t>(wrapc(y, 1));
+        auto run = [&](int x0, int x1) {
+          const size_t c0 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x0);
+          const size_t c1 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x1);
+          for (uint32_t s = cell_start_[c0]; s < cell_start_[c1 + 1]; ++s) {
+            const Packed& P = packed[s];
+            const double cut = ri + P.r + skin_;
+            if (norm2(min_image(xi - P.x)) < cut * cut) {
+              const uint32_t j = cell_items_[s];
+              if (j > i) out.push_back(j);
+            }
+          }
+        };
+        if (pa == 0 && (a[0] < 0 || b[0] >= dims[0])) {
+          for (int x = a[0]; x <= b[0]; ++x) run(wrapc(x, 0), wrapc(x, 0));
+        } else {
+          run(a[0], b[0]);
+        }
+      }
+    }
+    std::sort(out.begin() + static_cast<long>(first), out.end());
+    return static_cast<uint32_t>(out.size() - first);
+  };
+  const int nthr = omp_get_max_threads();
+  std::vector<std::vector<uint32_t>> tj(static_cast<size_t>(nthr));
+  std::vector<size_t> tfirst(static_cast<size_t>(nthr), n);
   nb_start_.assign(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) nb_start_[i + 1] = nb_start_[i] + cnt[i + 1];
+#pragma omp parallel if (n >= params_.parallel_min)
+  {
+    const int tid = thread_id();
+    auto& buf = tj[static_cast<size_t>(tid)];
+    buf.clear();
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      if (tfirst[static_cast<size_t>(tid)] == n) tfirst[static_cast<size_t>(tid)] = i;
+      nb_start_[i + 1] = scan(i, buf);
+    }
+  }
+  for (size_t i = 0; i < n; ++i) nb_start_[i + 1] += nb_start_[i];
   const size_t np = nb_start_[n];
   nb_j_.resize(np);
+  for (int t = 0; t < nthr; ++t)
+    if (!tj[static_cast<size_t>(t)].empty())
+      std::copy(tj[static_cast<size_t>(t)].begin(), tj[static_cast<size_t>(t)].end(),
+                nb_j_.begin() + nb_start_[tfirst[static_cast<size_t>(t)]]);
   nb_xi_.assign(np, Vec3{});
+  // import history from the old list (same indices)
+  if (!old_start.empty()) {
 #pragma omp parallel for schedule(static) if (n >= params_.parallel_min)
-  for (size_t i = 0; i < n; ++i) {
-    scan(i, nb_j_.data() + nb_start_[i]);
-    // import history from the old list (same indices)
-    if (!old_start.empty()) {
+    for (size_t i = 0; i < n; ++i) {
+      if (old_start[i] == old_start[i + 1]) continue;
       const uint32_t* ob = old_j.data() + old_start[i];
       const uint32_t* oe = old_j.data() + old_start[i + 1];
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
@@ -456,11 +515,15 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
       cur_wall = w;
     }
     const uint32_t t = wc_tri_[k];
+    // The closest point lies in the triangle's plane, so (q - cp).n is the
+    // plane distance: behind the plane or a radius away means no contact.
+    const double pd = dot(q - W.v0(t), W.normal(t));
+    if (pd <= 0 || pd >= r) continue;
     const ClosestPoint cp = closest_point_on_triangle(q, W.v0(t), W.v1(t), W.v2(t));
     const Vec3 d = q - cp.point;
     const double d2 = norm2(d);
     if (d2 >= r2 || d2 <= 0) continue;
-    if (dot(d, W.normal(t)) <= 0) continue;  // behind this triangle
+    if (dot(d, W.normal(t)) <= 0) continue;  // behind this triangle (rounding)
     const double dist = std::sqrt(d2);
     cand[nc++] = {cp.point, d / dist, dist, t, static_cast<uint16_t>(w), cp.feature, false};
   }

@@ -170,6 +170,7 @@ class System {
   bool forces_valid_ = false;
   int64_t rebuilds_ = 0;
   double skin_ = 0;
+  double bins_reach_ = 0;   ///< reach the wall triangle bins were built for
   double wall_travel_ = 0;  ///< bound of wall displacement since the last rebuild
 
   // particles (SoA)

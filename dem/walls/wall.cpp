@@ -101,18 +101,18 @@ void Wall::build_bins(double reach) {
       hi[k] = std::max(hi[k], v[k]);
     }
   const size_t nt = num_triangles();
-  // cell: at least the reach, about the mean triangle size, at most ~4 nt cells
-  double mean_edge = 0;
-  for (size_t t = 0; t < nt; ++t) mean_edge += std::sqrt(2 * ta_[t]);
-  mean_edge /= static_cast<double>(nt);
-  bcell_ = std::max(reach, mean_edge);
+  // cell: the largest query reach, so a query visits at most 3 cells per
+  // axis.  A chute surface fills few cells of its bounding box, so the cap
+  // (32 cells per triangle + 64k, 4 bytes each) is generous; it only grows
+  // the cells for huge, coarse meshes.
+  bcell_ = reach;
   for (;;) {
     double cells = 1;
     for (int k = 0; k < 3; ++k) {
       bn_[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - lo[k]) / bcell_)) + 1);
       cells *= bn_[k];
     }
-    if (cells <= 4.0 * static_cast<double>(nt) + 64) break;
+    if (cells <= 32.0 * static_cast<double>(nt) + 65536) break;
     bcell_ *= 1.25;
   }
   bmin_ = lo - Vec3{bcell_ * 0.5, bcell_ * 0.5, bcell_ * 0.5};
@@ -163,6 +163,8 @@ void Wall::query(const Vec3& p, double reach, std::vector<uint32_t>& out) const 
         const size_t c = (static_cast<size_t>(z) * bn_[1] + y) * bn_[0] + x;
         for (uint32_t k = bstart_[c]; k < bstart_[c + 1]; ++k) {
           const uint32_t t = bitems_[k];
+          const double pd = dot(p - v0(t), normal(t));  // plane distance bounds the distance
+          if (pd * pd >= r2) continue;
           const ClosestPoint cp = closest_point_on_triangle(p, v0(t), v1(t), v2(t));
           if (norm2(p - cp.point) < r2) out.push_back(t);
         }
