@@ -16,6 +16,7 @@
 #include "dem/wear/analytic/contact_models.hpp"
 #include "design/util/error.hpp"
 #include "mesher/mesher.hpp"
+#include "optimize/evaluator.hpp"
 
 namespace bionicwear::studies {
 
@@ -82,12 +83,80 @@ FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m) {
       fs.slice_width_m = slice;
       fs.stiffness_scale = 0.01;
       fs.chord_error_m = 5e-5;  // half the triangles of 0.01 mm; bump volume -0.1 % (docs/geometry.md)
-      fs.sim_time_s = s3 ? 0.9 : 0.7;
+      fs.sim_time_s = s3 ? 1.5 : 1.2;  // cap; the run ends at the window's end
       fs.window_begin_s = s3 ? 0.5 : 0.35;
       fs.window_end_s = s3 ? 0.9 : 0.7;
       break;
   }
+  // Steady window length: the thesis's windows (0.8 s S3, 0.6 s S4) at
+  // thesis fidelity, half of them at `fast`.
+  fs.window_length_s = f == Fidelity::fast ? (s3 ? 0.4 : 0.3) : (s3 ? 0.8 : 0.6);
   return fs;
+}
+
+FidelitySettings FidelitySpec::for_design(double period_m) const {
+  FidelitySettings f = keys;
+  if (!slice_set) f.slice_width_m = default_fidelity(scenario, level, period_m).slice_width_m;
+  return f;
+}
+
+bool SteadyDetector::add(double t, double outlet_kg, double holdup_kg, double feed_kg_s) {
+  samples_.push_back({t, outlet_kg, holdup_kg});
+  const Sample* back = nullptr;
+  for (const auto& q : samples_)
+    if (q.t <= t - span_ * (1 - 1e-6)) back = &q;
+  if (!back) return false;
+  const double out_rate = (outlet_kg - back->outlet) / (t - back->t);
+  return out_rate >= (1 - tol_) * feed_kg_s && std::abs(holdup_kg - back->holdup) <= tol_ * holdup_kg;
+}
+
+nlohmann::json fidelity_to_json(const FidelitySettings& f) {
+  return {{"level", to_string(f.level)},
+          {"slice_width_m", f.slice_width_m},
+          {"sim_time_s", f.sim_time_s},
+          {"steady", f.steady_auto ? "auto" : "fixed"},
+          {"window_s", {f.window_begin_s, f.window_end_s}},
+          {"window_length_s", f.window_length_s},
+          {"steady_span_s", f.steady_span_s},
+          {"steady_tol", f.steady_tol},
+          {"stiffness_scale", f.stiffness_scale},
+          {"dt_s", f.dt_s},
+          {"max_edge_m", f.max_edge_m},
+          {"chord_error_m", f.chord_error_m},
+          {"series_every_s", f.series_every_s},
+          {"skin_m", f.skin_m}};
+}
+
+FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
+  FidelitySpec spec;
+  spec.scenario = s;
+  spec.level = level;
+  FidelitySettings& f = spec.keys;
+  f = default_fidelity(s, level, 0);
+  f.sim_time_s = k.number("sim_time_s", f.sim_time_s);
+  const auto given_window = k.get("window_s") != nullptr;
+  auto w = k.numbers("window_s", {f.window_begin_s, f.window_end_s});
+  if (w.size() != 2) throw bad_value(k.path("window_s"), w.size(), "needs [begin, end] in seconds");
+  f.window_begin_s = w[0];
+  f.window_end_s = w[1];
+  const std::string steady = k.string("steady", given_window ? "fixed" : "auto");
+  if (steady != "auto" && steady != "fixed")
+    throw bad_value(k.path("steady"), "'" + steady + "'", "one of auto (window after steady state), fixed (window_s)");
+  f.steady_auto = steady == "auto";
+  f.window_length_s = k.number("window_length_s", f.window_length_s);
+  f.steady_span_s = k.number("steady_span_s", f.steady_span_s);
+  f.steady_tol = k.number("steady_tol", f.steady_tol);
+  f.stiffness_scale = k.number("stiffness_scale", f.stiffness_scale);
+  if (auto sw = k.number("slice_width_mm")) {
+    f.slice_width_m = *sw * 1e-3;
+    spec.slice_set = true;
+  }
+  f.dt_s = k.number("dt_s", f.dt_s);
+  if (auto me = k.number("max_edge_mm")) f.max_edge_m = *me * 1e-3;
+  if (auto ce = k.number("chord_error_mm")) f.chord_error_m = *ce * 1e-3;
+  f.series_every_s = k.number("series_every_s", f.series_every_s);
+  if (auto sk = k.number("skin_mm")) f.skin_m = *sk * 1e-3;
+  return spec;
 }
 
 nlohmann::json ChuteCaseResult::to_json() const {
@@ -102,6 +171,9 @@ nlohmann::json ChuteCaseResult::to_json() const {
                  {"area_m2", zt.area_m2}});
   return {{"zones", z},
           {"window_s", window_s},
+          {"window_begin_s", window_begin_s},
+          {"steady", steady},
+          {"holdup_kg", holdup_kg},
           {"archard_m3", archard_m3},
           {"archard_rate_m3_s", window_s > 0 ? archard_m3 / window_s : 0.0},
           {"impact_mass_kg", impact_mass_kg},
@@ -133,6 +205,9 @@ std::array<double, 2> triangle_sw(const mesher::WallMesh& m, std::size_t t) {
 ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   ChuteCaseResult r;
   r.window_s = j["window_s"];
+  r.window_begin_s = j.value("window_begin_s", 0.0);
+  r.steady = j.value("steady", true);
+  r.holdup_kg = j.value("holdup_kg", 0.0);
   r.archard_m3 = j["archard_m3"];
   r.impact_mass_kg = j["impact_mass_kg"];
   r.cutting_j = j["cutting_J"];
@@ -259,9 +334,18 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
                                const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress) {
   const auto t_start = std::chrono::steady_clock::now();
   require(fid.sim_time_s > 0, "fidelity.sim_time_s", fid.sim_time_s, "must be > 0 (s)");
-  require(fid.window_begin_s >= 0 && fid.window_end_s > fid.window_begin_s && fid.window_end_s <= fid.sim_time_s + 1e-12,
-          "fidelity.window_s", fmt::format("[{}, {}]", fid.window_begin_s, fid.window_end_s),
-          "need 0 <= begin < end <= sim_time_s");
+  if (fid.steady_auto) {
+    require(fid.window_length_s > 0 && fid.window_length_s < fid.sim_time_s, "fidelity.window_length_s",
+            fid.window_length_s, "must be > 0 and below sim_time_s (s)");
+    require(fid.steady_span_s > 0 && fid.steady_span_s < fid.sim_time_s, "fidelity.steady_span_s", fid.steady_span_s,
+            "must be > 0 and below sim_time_s (s)");
+    require(fid.steady_tol > 0 && fid.steady_tol < 1, "fidelity.steady_tol", fid.steady_tol, "must lie in (0, 1)");
+  } else {
+    require(fid.window_begin_s >= 0 && fid.window_end_s > fid.window_begin_s &&
+                fid.window_end_s <= fid.sim_time_s + 1e-12,
+            "fidelity.window_s", fmt::format("[{}, {}]", fid.window_begin_s, fid.window_end_s),
+            "need 0 <= begin < end <= sim_time_s");
+  }
   require(fid.stiffness_scale > 0 && fid.stiffness_scale <= 1, "fidelity.stiffness_scale", fid.stiffness_scale,
           "must be in (0, 1]");
   require(op.radii_m.size() == op.mass_fractions.size() && !op.radii_m.empty(), "particles.radii_mm",
@@ -366,7 +450,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   // --- run ------------------------------------------------------------------
   const double chunk = 1e-3;  // feed / sink cadence
   const auto steps_per_chunk = std::max<std::int64_t>(1, std::llround(chunk / sp.dt));
-  const auto total_chunks = static_cast<std::int64_t>(std::ceil(fid.sim_time_s / (steps_per_chunk * sp.dt) - 1e-9));
+  const double chunk_s = static_cast<double>(steps_per_chunk) * sp.dt;
   const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / (steps_per_chunk * sp.dt))));
   std::vector<double> a0, c0, d0;  // per-triangle snapshot at window start
   double outlet0 = 0, fn_sum = 0, ft_sum = 0;
@@ -378,8 +462,23 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     for (double x : v) s += x;
     return s;
   };
-  for (std::int64_t c = 0; c < total_chunks; ++c) {
-    if (!feeder.feed(sys, sys.time() + steps_per_chunk * sp.dt, m_ore)) ++res.feed_shortfalls;
+  // Window: fixed, or from the steady-state test (see FidelitySettings).
+  constexpr double kNever = 1e300;
+  double win_b = fid.steady_auto ? kNever : fid.window_begin_s;
+  double win_e = fid.steady_auto ? kNever : fid.window_end_s;
+  const double t_cap = fid.steady_auto ? fid.sim_time_s : fid.window_end_s;
+  const auto check_every = std::max<std::int64_t>(1, std::llround(0.05 / chunk_s));
+  SteadyDetector steady(fid.steady_span_s, fid.steady_tol);
+  auto holdup = [&] {
+    double m = 0;
+    for (size_t i = 0; i < sys.size(); ++i) m += sys.mass(i);
+    return m;
+  };
+  double holdup_sum = 0;
+  std::int64_t holdup_n = 0;
+  for (std::int64_t c = 0;; ++c) {
+    if (sys.time() >= (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s) break;
+    if (!feeder.feed(sys, sys.time() + chunk_s, m_ore)) ++res.feed_shortfalls;
     const double ps_before = static_cast<double>(sys.size());
     sys.run_steps(steps_per_chunk);
     res.particle_steps += ps_before * static_cast<double>(steps_per_chunk);
@@ -397,20 +496,36 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
       }
     }
     if (any) sys.remove_particles(remove);
-    if (!in_window && t >= fid.window_begin_s - 1e-12) {
+    if (fid.steady_auto && !in_window && (c + 1) % check_every == 0) {
+      if (steady.add(t, sys.sensor_mass(sensor), holdup(), res.feed_rate_kg_s)) {
+        win_b = t;
+        win_e = t + fid.window_length_s;
+      }
+      if (win_b == kNever && t >= fid.sim_time_s - fid.window_length_s - 0.5 * chunk_s) {
+        res.steady = false;  // measured anyway, flagged
+        win_b = t;
+        win_e = t + fid.window_length_s;
+      }
+    }
+    if (!in_window && t >= win_b - 1e-12) {
       in_window = true;
+      res.window_begin_s = t;
       a0 = wall.wear.archard_m3;
       c0 = wall.wear.cutting_j;
       d0 = wall.wear.deformation_j;
       outlet0 = sys.sensor_mass(sensor);
     }
-    if (in_window && t <= fid.window_end_s + 1e-12) {
+    if (in_window && t <= win_e + 1e-12) {
       fn_sum += sys.last_totals().fn;
       ft_sum += sys.last_totals().ft;
       ++f_samples;
+      if ((c + 1) % check_every == 0) {
+        holdup_sum += holdup();
+        ++holdup_n;
+      }
     }
-    if (in_window && t >= fid.window_end_s - 1e-12 && res.window_s == 0) {
-      res.window_s = t - fid.window_begin_s;
+    if (in_window && t >= win_e - 0.5 * chunk_s && res.window_s == 0) {
+      res.window_s = t - res.window_begin_s;
       res.outlet_rate_kg_s = (sys.sensor_mass(sensor) - outlet0) / res.window_s;
       res.tri_wear_m3.assign(nt, 0);
       std::map<int, ZoneTotals> zt;
@@ -434,7 +549,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
       }
       for (auto& [id, z] : zt) res.zones.push_back(z);
     }
-    if ((c + 1) % series_every == 0 || c + 1 == total_chunks) {
+    if ((c + 1) % series_every == 0 || t >= (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s) {
       SeriesPoint sp_;
       sp_.t = t;
       sp_.archard_m3 = sum_all(wall.wear.archard_m3);
@@ -446,8 +561,9 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
       sp_.particles = sys.size();
       res.series.push_back(sp_);
     }
-    if (progress) progress(t, fid.sim_time_s, sys.size());
+    if (progress) progress(t, win_e < kNever ? win_e : t_cap, sys.size());
   }
+  if (holdup_n > 0) res.holdup_kg = holdup_sum / static_cast<double>(holdup_n);
   if (f_samples > 0) {
     res.mean_fn_n = fn_sum / static_cast<double>(f_samples);
     res.mean_ft_n = ft_sum / static_cast<double>(f_samples);

@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@
 
 #include "design/design.hpp"
 #include "mesher/wall_mesh.hpp"
+
+namespace bionicwear::opt {
+class KeyChecker;
+}
 
 namespace bionicwear::studies {
 
@@ -73,8 +78,21 @@ OperatingPoint s4_operating_point();
 struct FidelitySettings {
   Fidelity level = Fidelity::fast;
   double slice_width_m = 0;       ///< 0 = full chute with sides; > 0 periodic strip (whole texture periods)
+  /// Simulated time; with `steady_auto` the cap (the run stops at the
+  /// window's end, and a flow not steady by sim_time_s - window_length_s
+  /// is measured there and flagged `steady = false`).
   double sim_time_s = 4.0;
-  double window_begin_s = 1.6, window_end_s = 2.4;  ///< steady window for wear and throughput
+  /// Fixed window for wear and throughput (used when steady_auto is off).
+  double window_begin_s = 1.6, window_end_s = 2.4;
+  /// Steady-state detection (docs/studies.md, "Steady state"): every
+  /// 0.05 s the run compares, over the last `steady_span_s`, the outlet
+  /// mass flow with the feed and the hold-up (mass in the system) with its
+  /// value a span earlier; the window of `window_length_s` starts at the
+  /// first check where outlet >= (1 - tol) feed and |change| <= tol hold-up.
+  bool steady_auto = true;
+  double window_length_s = 0.4;
+  double steady_span_s = 0.1;
+  double steady_tol = 0.04;
   double stiffness_scale = 1.0;   ///< shear moduli multiplied by this (fast: 0.01)
   double dt_s = 0;                ///< 0 = thesis step (S3 1.5e-6, S4 1e-6) x stiffness_scale^(-2/5)
   double max_edge_m = 0;          ///< 0 = the design's
@@ -82,6 +100,25 @@ struct FidelitySettings {
   double series_every_s = 0.01;   ///< time-series cadence
   double skin_m = 0;              ///< Verlet skin; 0 = 0.4 x the largest radius
 };
+/// A study's or an optimisation's fidelity keys over the defaults of a
+/// level.  The slice width depends on the design's texture period, so
+/// `for_design` resolves it per design unless the keys set it.
+struct FidelitySpec {
+  Scenario scenario = Scenario::s3_loading;
+  Fidelity level = Fidelity::fast;
+  FidelitySettings keys;        ///< default_fidelity(scenario, level, 0) with the keys read over it
+  bool slice_set = false;
+  FidelitySettings for_design(double period_m) const;
+};
+/// Reads the fidelity keys of one TOML table (sim_time_s, window_s,
+/// steady, window_length_s, steady_span_s, steady_tol, stiffness_scale,
+/// slice_width_mm, dt_s, max_edge_mm, chord_error_mm, series_every_s,
+/// skin_mm; docs/studies.md) over the level's defaults.  Giving window_s
+/// without steady = "auto" fixes the window.  Range errors name the key.
+FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level);
+/// Every field, for provenance and cache keys.
+nlohmann::json fidelity_to_json(const FidelitySettings& f);
+
 /// Defaults for a scenario and level (see docs/studies.md for the table).
 /// `period_m` is the texture period across the width (d0 or f0) used to
 /// size slices (0 = smooth: a default period is used).
@@ -107,6 +144,9 @@ struct SeriesPoint {
 struct ChuteCaseResult {
   std::vector<ZoneTotals> zones;        ///< by zone (impact, curved, outlet, sides, texture -> by s)
   double window_s = 0;
+  double window_begin_s = 0;            ///< the window actually used
+  bool steady = true;                   ///< false: the steady test never passed before the cap
+  double holdup_kg = 0;                 ///< window mean of the mass in the system (slice)
   double archard_m3 = 0;                ///< window, whole bottom
   double impact_mass_kg = 0;            ///< window, whole bottom
   double cutting_j = 0, deformation_j = 0;
@@ -127,6 +167,24 @@ struct ChuteCaseResult {
   /// Inverse of to_json() for the scalar results (series, mesh and
   /// per-triangle data stay empty).
   static ChuteCaseResult from_json(const nlohmann::json& j);
+};
+
+/// The steady-state test of a chute run (FidelitySettings::steady_auto):
+/// fed samples of (time, cumulative outlet mass, hold-up) in time order,
+/// it reports steady when, against the latest sample at least `span_s`
+/// older, the outlet mass flow is >= (1 - tol) x the feed rate and the
+/// hold-up changed by at most tol x the hold-up.
+class SteadyDetector {
+ public:
+  SteadyDetector(double span_s, double tol) : span_(span_s), tol_(tol) {}
+  bool add(double t, double outlet_kg, double holdup_kg, double feed_kg_s);
+
+ private:
+  struct Sample {
+    double t, outlet, holdup;
+  };
+  double span_, tol_;
+  std::vector<Sample> samples_;
 };
 
 /// (s, w) of the centroid of triangle t from mesh.surface_coords (metres).

@@ -37,15 +37,7 @@ class ChuteEvaluator : public opt::Evaluator {
     metric_ = k.string("metric", "volume");
     if (metric_ != "volume" && metric_ != "rate")
       throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate");
-    ovr_ = default_fidelity(op_.scenario, level_, 0);
-    ovr_.sim_time_s = k.number("sim_time_s", ovr_.sim_time_s);
-    auto w = k.numbers("window_s", {ovr_.window_begin_s, ovr_.window_end_s});
-    if (w.size() != 2) throw bad_value(k.path("window_s"), w.size(), "needs [begin, end] in seconds");
-    ovr_.window_begin_s = w[0];
-    ovr_.window_end_s = w[1];
-    ovr_.stiffness_scale = k.number("stiffness_scale", ovr_.stiffness_scale);
-    slice_override_m_ = k.number("slice_width_mm", 0.0) * 1e-3;
-    ovr_.max_edge_m = k.number("max_edge_mm", 0.0) * 1e-3;
+    fid_ = read_fidelity(k, op_.scenario, level_);
     for (const auto& v : cfg.variables) {
       const auto allowed = allowed_variables();
       if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
@@ -61,9 +53,9 @@ class ChuteEvaluator : public opt::Evaluator {
   opt::Evaluation evaluate_baseline(std::uint64_t seed, int) override { return run(smooth_, seed); }
 
   std::string key() const override {
-    return fmt::format("chute:{}|{}|{}|{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_),
-                       metric_, ovr_.sim_time_s, ovr_.window_begin_s, ovr_.window_end_s, ovr_.stiffness_scale,
-                       slice_override_m_, design::design_to_toml(base_), kVersionForKey());
+    return fmt::format("chute:{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_), metric_,
+                       fidelity_to_json(fid_.keys).dump(), fid_.slice_set, design::design_to_toml(base_),
+                       kVersionForKey());
   }
   bool needs_feasible_design() const override { return true; }
   std::vector<std::string> allowed_variables() const override {
@@ -91,13 +83,7 @@ class ChuteEvaluator : public opt::Evaluator {
                           : p.texture.model == design::TextureModel::erosive ? p.texture.erosive.f0_m
                                                                               : (abrasive_ ? base_.texture.abrasive.d0_m
                                                                                            : base_.texture.erosive.f0_m);
-    FidelitySettings f = default_fidelity(op_.scenario, level_, period);
-    f.sim_time_s = ovr_.sim_time_s;
-    f.window_begin_s = ovr_.window_begin_s;
-    f.window_end_s = ovr_.window_end_s;
-    f.stiffness_scale = ovr_.stiffness_scale;
-    f.max_edge_m = ovr_.max_edge_m;
-    if (slice_override_m_ > 0) f.slice_width_m = slice_override_m_;
+    const FidelitySettings f = fid_.for_design(period);
     const ChuteCaseResult r = run_chute_case(p, op_, f, seed);
     opt::Evaluation e;
     double v = abrasive_ ? r.archard_m3 : r.impact_mass_kg / op_.steel_density;
@@ -116,8 +102,7 @@ class ChuteEvaluator : public opt::Evaluator {
   OperatingPoint op_;
   Fidelity level_ = Fidelity::fast;
   std::string metric_;
-  FidelitySettings ovr_;
-  double slice_override_m_ = 0;
+  FidelitySpec fid_;
 };
 
 }  // namespace

@@ -52,20 +52,6 @@ StudyDesign read_design(const fs::path& base, const std::string& rel, const std:
   return d;
 }
 
-void read_fidelity_table(KeyChecker& k, FidelitySettings& f) {
-  f.sim_time_s = k.number("sim_time_s", f.sim_time_s);
-  auto w = k.numbers("window_s", {f.window_begin_s, f.window_end_s});
-  if (w.size() != 2) throw bad_value(k.path("window_s"), w.size(), "needs [begin, end] in seconds");
-  f.window_begin_s = w[0];
-  f.window_end_s = w[1];
-  f.stiffness_scale = k.number("stiffness_scale", f.stiffness_scale);
-  if (auto sw = k.number("slice_width_mm")) f.slice_width_m = *sw * 1e-3;
-  f.dt_s = k.number("dt_s", f.dt_s);
-  if (auto me = k.number("max_edge_mm")) f.max_edge_m = *me * 1e-3;
-  if (auto ce = k.number("chord_error_mm")) f.chord_error_m = *ce * 1e-3;
-  f.series_every_s = k.number("series_every_s", f.series_every_s);
-  if (auto sk = k.number("skin_mm")) f.skin_m = *sk * 1e-3;
-}
 
 struct Stats {
   double mean = 0, se = std::nan("");  ///< mean and its standard error (NaN for one sample)
@@ -137,14 +123,7 @@ nlohmann::json case_config(const StudySpec& s, const design::DesignParams& d, co
                            std::uint64_t seed) {
   return {{"design", design::design_to_toml(d)},
           {"scenario", to_string(s.scenario)},
-          {"fidelity", {{"level", to_string(f.level)},
-                        {"slice_width_m", f.slice_width_m},
-                        {"sim_time_s", f.sim_time_s},
-                        {"window_s", {f.window_begin_s, f.window_end_s}},
-                        {"stiffness_scale", f.stiffness_scale},
-                        {"dt_s", f.dt_s},
-                        {"max_edge_m", f.max_edge_m},
-                        {"chord_error_m", f.chord_error_m}}},
+          {"fidelity", fidelity_to_json(f)},
           {"operating", s.resolved.value("operating", nlohmann::json::object())},
           {"seed", seed},
           {"version", run_metadata()["version"]}};
@@ -155,21 +134,9 @@ nlohmann::json case_config(const StudySpec& s, const design::DesignParams& d, co
 FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const design::DesignParams& d) {
   double period = texture_period(d);
   if (period <= 0 && !s.designs.empty()) period = texture_period(s.designs.front().params);
-  FidelitySettings f = default_fidelity(s.scenario, level, period);
   auto it = s.fidelity_overrides.find(level);
-  if (it != s.fidelity_overrides.end()) {
-    const FidelitySettings& o = it->second;
-    f.sim_time_s = o.sim_time_s;
-    f.window_begin_s = o.window_begin_s;
-    f.window_end_s = o.window_end_s;
-    f.stiffness_scale = o.stiffness_scale;
-    if (o.slice_width_m > 0) f.slice_width_m = o.slice_width_m;
-    f.dt_s = o.dt_s;
-    f.max_edge_m = o.max_edge_m;
-    f.chord_error_m = o.chord_error_m;
-    f.series_every_s = o.series_every_s;
-  }
-  return f;
+  if (it != s.fidelity_overrides.end()) return it->second.for_design(period);
+  return default_fidelity(s.scenario, level, period);
 }
 
 StudySpec study_from_toml_text(const std::string& text, const fs::path& base, const std::string& source,
@@ -285,11 +252,10 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
     for (auto&& [k, node] : *ft) {
       const std::string level(k.str());
       const Fidelity f = fidelity_from_string("fidelity." + level, level);
-      FidelitySettings fs = default_fidelity(s.scenario, f, 0);
       KeyChecker fk(node.as_table(), "fidelity." + level);
-      read_fidelity_table(fk, fs);
+      FidelitySpec spec = read_fidelity(fk, s.scenario, f);
       fk.finish();
-      s.fidelity_overrides[f] = fs;
+      s.fidelity_overrides[f] = spec;
     }
   }
 
@@ -364,8 +330,10 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
   });
   bar.finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
   if (!opts.quiet && !bar.enabled())
-    fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s\n", index, total, d.name,
-               to_string(level), seed, cr.result.wall_s, cr.result.particle_steps / cr.result.wall_s);
+    fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s, window {:.2f}-{:.2f} s{}\n",
+               index, total, d.name, to_string(level), seed, cr.result.wall_s,
+               cr.result.particle_steps / cr.result.wall_s, cr.result.window_begin_s,
+               cr.result.window_begin_s + cr.result.window_s, cr.result.steady ? "" : " (NOT steady)");
   fs::create_directories(cr.dir);
   write_file_atomic(cr.dir / "series.csv", series_csv(cr.result));
   write_file_atomic(cr.dir / "wear_map.csv", wear_map_csv(cr.result));
@@ -467,10 +435,8 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
     const std::string ext = std::string(term).substr(0, 3) == "png" ? "png" : "svg";
     gp += fmt::format("set terminal {} noenhanced\nset datafile separator ','\nset key left top\nset grid\n", term);
     gp += fmt::format("set output 'wear_vs_time.{}'\nset xlabel 'time (s)'\nset ylabel '{} (m^3, full width)'\n"
-                      "set title '{}: cumulative wear (window {:.2f}-{:.2f} s)'\nplot {}\n",
-                      ext, s3 ? "Archard wear volume" : "impact wear volume", s.name,
-                      resolve_fidelity(s, s.fidelity, s.smooth.params).window_begin_s,
-                      resolve_fidelity(s, s.fidelity, s.smooth.params).window_end_s, wear_plot);
+                      "set title '{}: cumulative wear (slope in the steady window = wear rate)'\nplot {}\n",
+                      ext, s3 ? "Archard wear volume" : "impact wear volume", s.name, wear_plot);
     gp += fmt::format("set output 'outlet_mass.{}'\nset ylabel 'cumulative outlet mass (kg, full width)'\n"
                       "set title '{}: mass through the outlet (slope = throughput)'\nplot {}\n",
                       ext, s.name, flow_plot);
@@ -576,14 +542,26 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
     lj["fidelity"] = to_string(level);
     lj["settings"] = {{"slice_width_m", fset.slice_width_m},
                       {"sim_time_s", fset.sim_time_s},
-                      {"window_s", {fset.window_begin_s, fset.window_end_s}},
+                      {"window", fset.steady_auto ? nlohmann::json{{"steady", "auto"},
+                                                                   {"length_s", fset.window_length_s},
+                                                                   {"span_s", fset.steady_span_s},
+                                                                   {"tol", fset.steady_tol}}
+                                                  : nlohmann::json{{"steady", "fixed"},
+                                                                   {"window_s", {fset.window_begin_s, fset.window_end_s}}}},
                       {"stiffness_scale", fset.stiffness_scale}};
     lj["smooth"] = sums[0].to_json(s);
     nlohmann::json cases = nlohmann::json::array();
     report += fmt::format("## Fidelity `{}`\n\n", to_string(level));
-    report += fmt::format("Slice width {} mm, {} s simulated, window {:.2f}–{:.2f} s, stiffness × {}.\n\n",
-                          fset.slice_width_m > 0 ? fmt::format("{:.0f}", fset.slice_width_m * 1e3) : "full",
-                          fset.sim_time_s, fset.window_begin_s, fset.window_end_s, fset.stiffness_scale);
+    const std::string window =
+        fset.steady_auto
+            ? fmt::format("window of {} s from steady state (outlet flow within {:.0f} % of the feed and hold-up "
+                          "change below {:.0f} % over {} s; at most {} s simulated)",
+                          fset.window_length_s, fset.steady_tol * 100, fset.steady_tol * 100, fset.steady_span_s,
+                          fset.sim_time_s)
+            : fmt::format("fixed window {:.2f}–{:.2f} s", fset.window_begin_s, fset.window_end_s);
+    report += fmt::format("Slice width {} mm, {}, stiffness × {}.\n\n",
+                          fset.slice_width_m > 0 ? fmt::format("{:.0f}", fset.slice_width_m * 1e3) : "full", window,
+                          fset.stiffness_scale);
     report += "| design | wear (m³) | reduction % | thesis % | throughput ratio | max depth rate (µm/h) | "
               "liner life (h) |\n|---|---|---|---|---|---|---|\n";
     auto life = [&](const DesignSummary& d) {

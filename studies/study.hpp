@@ -41,7 +41,7 @@ struct StudySpec {
   double liner_thickness_m = 0.020;
   std::vector<double> lambdas;           ///< S4: eps_c/eps_d values to report
   OperatingPoint op;
-  std::map<Fidelity, FidelitySettings> fidelity_overrides;  ///< resolved per level
+  std::map<Fidelity, FidelitySpec> fidelity_overrides;  ///< keys per level (resolved per design)
   bool write_stl = true;
   bool write_vtk = true;
   nlohmann::json resolved;               ///< the resolved configuration (for provenance)

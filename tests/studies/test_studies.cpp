@@ -43,6 +43,63 @@ TEST(StudyFile, ShippedStudiesParse) {
   EXPECT_EQ(load_study(kStudies / "s4_sensitivity.toml").designs.size(), 19u);  // Table 7.3
 }
 
+TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
+  // Filling chute: hold-up grows until 0.5 s then stays; the outlet starts
+  // at 0.35 s and carries the feed (4 kg/s) from 0.5 s on.
+  const double feed = 4.0;
+  auto outlet = [&](double t) {
+    if (t < 0.35) return 0.0;
+    if (t < 0.5) return 0.5 * feed / 0.15 * (t - 0.35) * (t - 0.35);  // rate ramps 0 -> feed
+    return 0.5 * feed * 0.15 + feed * (t - 0.5);
+  };
+  auto holdup = [](double t) { return 1.5 * std::min(t, 0.5) / 0.5; };
+  SteadyDetector d(0.1, 0.04);
+  double found = -1;
+  for (int k = 1; k <= 30 && found < 0; ++k) {
+    const double t = 0.05 * k;
+    if (d.add(t, outlet(t), holdup(t), feed)) found = t;
+  }
+  EXPECT_NEAR(found, 0.6, 1e-9);  // the first check whose last 0.1 s is all steady
+  // Choking chute: the outlet carries 90 % of the feed, the rest piles up.
+  SteadyDetector c(0.1, 0.04);
+  bool any = false;
+  for (int k = 1; k <= 30; ++k) {
+    const double t = 0.05 * k;
+    any |= c.add(t, 0.9 * feed * t, 0.1 * feed * t + 0.5, feed);
+  }
+  EXPECT_FALSE(any);
+  // Steady outlet but a hold-up still growing by 8 % per 0.1 s: not steady.
+  SteadyDetector g(0.1, 0.04);
+  any = false;
+  for (int k = 1; k <= 30; ++k) {
+    const double t = 0.05 * k;
+    any |= g.add(t, feed * t, std::exp(0.77 * t), feed);
+  }
+  EXPECT_FALSE(any);
+}
+
+TEST(StudyFile, FidelityKeysSteadyOrFixedWindow) {
+  const fs::path base = kStudies;
+  auto fid = [&](const std::string& extra) {
+    const StudySpec s = study_from_toml_text(std::string(kHead) + extra, base, "test.toml");
+    return resolve_fidelity(s, Fidelity::fast, s.designs.front().params);
+  };
+  const FidelitySettings a = fid("");
+  EXPECT_TRUE(a.steady_auto);
+  EXPECT_NEAR(a.window_length_s, 0.4, 1e-12);
+  EXPECT_NEAR(a.slice_width_m, 0.030, 1e-12);  // d0 = 30 mm: one period
+  const FidelitySettings b = fid("[fidelity.fast]\nwindow_s = [0.5, 0.9]\nsim_time_s = 0.9\n");
+  EXPECT_FALSE(b.steady_auto);  // an explicit window fixes it
+  EXPECT_NEAR(b.window_begin_s, 0.5, 1e-12);
+  const FidelitySettings c = fid("[fidelity.fast]\nwindow_length_s = 0.3\nskin_mm = 2\nslice_width_mm = 60\n");
+  EXPECT_TRUE(c.steady_auto);
+  EXPECT_NEAR(c.window_length_s, 0.3, 1e-12);
+  EXPECT_NEAR(c.skin_m, 0.002, 1e-12);
+  EXPECT_NEAR(c.slice_width_m, 0.060, 1e-12);
+  EXPECT_NE(error_of(std::string(kHead) + "[fidelity.fast]\nsteady = \"maybe\"\n").find("fidelity.fast.steady"),
+            std::string::npos);
+}
+
 TEST(StudyFile, BadInputNamesKeyValueAndRule) {
   EXPECT_NE(error_of(std::string(kHead) + "colour = 3\n").find("study.colour"), std::string::npos);
   EXPECT_NE(error_of(std::string(kHead) + "fidelity = \"huge\"\n").find("study.fidelity"), std::string::npos);
@@ -92,6 +149,7 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   f.sim_time_s = 0.12;
   f.window_begin_s = 0.06;
   f.window_end_s = 0.12;
+  f.steady_auto = false;
   const OperatingPoint op = s3_operating_point();
   const ChuteCaseResult r = run_chute_case(p, op, f, 7);
   // The factory delivers the slice's share of 27.78 kg/s.
@@ -117,6 +175,7 @@ TEST(ChuteCase, SameSeedSameResult) {
   f.sim_time_s = 0.05;
   f.window_begin_s = 0.02;
   f.window_end_s = 0.05;
+  f.steady_auto = false;
   const ChuteCaseResult a = run_chute_case(p, s3_operating_point(), f, 3);
   const ChuteCaseResult b = run_chute_case(p, s3_operating_point(), f, 3);
   EXPECT_EQ(a.archard_m3, b.archard_m3);
