@@ -183,8 +183,9 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
     s.seeds.push_back(static_cast<std::uint64_t>(v));
   }
   if (s.seeds.empty()) throw InputError("study.seeds: empty (at least one seed)");
-  s.fidelity = fidelity_override ? *fidelity_override
-                                 : fidelity_from_string("study.fidelity", st.string("fidelity", "fast"));
+  // The file's level is read (and checked) even when the command line overrides it.
+  const Fidelity file_level = fidelity_from_string("study.fidelity", st.string("fidelity", "fast"));
+  s.fidelity = fidelity_override ? *fidelity_override : file_level;
   if (const toml::node* n = st.get("fidelities")) {
     const toml::array* a = n->as_array();
     if (!a) throw bad_value("study.fidelities", opt::toml_text(n), "must be an array such as [\"fast\", \"slice\"]");

@@ -38,6 +38,8 @@ TEST(StudyFile, ShippedStudiesParse) {
     EXPECT_FALSE(s.designs.empty());
     EXPECT_FALSE(s.seeds.empty());
   }
+  // The command line's --fidelity overrides the file's level.
+  EXPECT_EQ(load_study(kStudies / "s3_base.toml", Fidelity::slice).fidelity, Fidelity::slice);
   const StudySpec s = load_study(kStudies / "s3_sensitivity.toml");
   EXPECT_EQ(s.designs.size(), 13u);  // Table 6.9: 13 distinct cases
   EXPECT_EQ(load_study(kStudies / "s4_sensitivity.toml").designs.size(), 19u);  // Table 7.3
