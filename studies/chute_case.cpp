@@ -174,6 +174,8 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"window_begin_s", window_begin_s},
           {"steady", steady},
           {"holdup_kg", holdup_kg},
+          {"curved_speed_in_m_s", curved_speed_in_m_s},
+          {"curved_speed_out_m_s", curved_speed_out_m_s},
           {"archard_m3", archard_m3},
           {"archard_rate_m3_s", window_s > 0 ? archard_m3 / window_s : 0.0},
           {"impact_mass_kg", impact_mass_kg},
@@ -208,6 +210,8 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.window_begin_s = j.value("window_begin_s", 0.0);
   r.steady = j.value("steady", true);
   r.holdup_kg = j.value("holdup_kg", 0.0);
+  r.curved_speed_in_m_s = j.value("curved_speed_in_m_s", 0.0);
+  r.curved_speed_out_m_s = j.value("curved_speed_out_m_s", 0.0);
   r.archard_m3 = j["archard_m3"];
   r.impact_mass_kg = j["impact_mass_kg"];
   r.cutting_j = j["cutting_J"];
@@ -430,6 +434,31 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   const Vec3 box_centre = p_hit + n_hit * rmax - along * clear;
   Feeder feeder(op, box_centre, along, across, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
 
+  // Stream-speed probes at the start and end of the curved-sliding zone
+  // (S3 zone 2): mass-weighted mean velocity along the bottom tangent of
+  // the particles within 5 mm (along s) of the section, up to 0.15 m above.
+  struct Probe {
+    Vec3 p, t, n;
+    double mv = 0, m = 0;
+  };
+  std::vector<Probe> probes;
+  for (const auto& zs : surf.zones())
+    if (zs.zone == design::Zone::curved)
+      for (double sp_s : {zs.s_begin, zs.s_end}) {
+        const design::Frame f = surf.centreline(sp_s);
+        probes.push_back({v3(f.point), v3(f.t), v3(f.n)});
+      }
+  auto sample_probes = [&] {
+    for (auto& pr : probes)
+      for (size_t i = 0; i < sys.size(); ++i) {
+        const Vec3 d = sys.position(i) - pr.p;
+        const double h = dem::dot(d, pr.n);
+        if (std::abs(dem::dot(d, pr.t)) < 0.005 && h > -0.01 && h < 0.15) {
+          pr.mv += sys.mass(i) * dem::dot(sys.velocity(i), pr.t);
+          pr.m += sys.mass(i);
+        }
+      }
+  };
   const design::Frame fe = surf.centreline(surf.s_max());
   const Vec3 p_end = v3(fe.point), t_end = v3(fe.t);
   const int sensor = sys.add_plane_sensor(p_end, t_end);
@@ -522,6 +551,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
       if ((c + 1) % check_every == 0) {
         holdup_sum += holdup();
         ++holdup_n;
+        sample_probes();
       }
     }
     if (in_window && t >= win_e - 0.5 * chunk_s && res.window_s == 0) {
@@ -564,6 +594,10 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     if (progress) progress(t, win_e < kNever ? win_e : t_cap, sys.size());
   }
   if (holdup_n > 0) res.holdup_kg = holdup_sum / static_cast<double>(holdup_n);
+  if (probes.size() == 2) {
+    res.curved_speed_in_m_s = probes[0].m > 0 ? probes[0].mv / probes[0].m : 0.0;
+    res.curved_speed_out_m_s = probes[1].m > 0 ? probes[1].mv / probes[1].m : 0.0;
+  }
   if (f_samples > 0) {
     res.mean_fn_n = fn_sum / static_cast<double>(f_samples);
     res.mean_ft_n = ft_sum / static_cast<double>(f_samples);

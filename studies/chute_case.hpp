@@ -147,6 +147,10 @@ struct ChuteCaseResult {
   double window_begin_s = 0;            ///< the window actually used
   bool steady = true;                   ///< false: the steady test never passed before the cap
   double holdup_kg = 0;                 ///< window mean of the mass in the system (slice)
+  /// Window mean stream speed along the bottom at the start / end of the
+  /// curved-sliding zone (S3 zone 2; 0 without one): the entry speed for
+  /// Roberts' model (docs/studies.md, "Zone 2 against Roberts").
+  double curved_speed_in_m_s = 0, curved_speed_out_m_s = 0;
   double archard_m3 = 0;                ///< window, whole bottom
   double impact_mass_kg = 0;            ///< window, whole bottom
   double cutting_j = 0, deformation_j = 0;

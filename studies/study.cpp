@@ -17,6 +17,7 @@
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
+#include "dem/wear/analytic/chute_flow.hpp"
 #include "optimize/evaluator.hpp"
 
 namespace bionicwear::studies {
@@ -351,7 +352,8 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
 struct DesignSummary {
   std::string name;
   double x = std::nan("");  ///< sensitivity parameter value
-  Stats wear, outlet, fn, ft, depth_rate;
+  Stats wear, outlet, fn, ft, depth_rate, holdup, speed_in, speed_out, window_begin;
+  int not_steady = 0;
   std::vector<double> per_seed_wear, per_seed_outlet;
   std::vector<std::pair<std::string, Stats>> zone_rates;  ///< m3/s scaled to full width
   nlohmann::json to_json(const StudySpec& s) const {
@@ -369,17 +371,27 @@ struct DesignSummary {
             {"max_depth_rate_m_s", depth_rate.mean},
             {"service_life_h",
              depth_rate.mean > 0 ? jnum(s.liner_thickness_m / depth_rate.mean / 3600.0) : nlohmann::json(nullptr)},
-            {"zone_rates", zr}};
+            {"zone_rates", zr},
+            {"holdup_kg", holdup.mean},
+            {"window_begin_s", window_begin.mean},
+            {"cases_not_steady", not_steady},
+            {"curved_speed_in_m_s", jnum(speed_in.mean)},
+            {"curved_speed_out_m_s", jnum(speed_out.mean)}};
   }
 };
 
 DesignSummary summarise(const StudySpec& s, const std::string& name, const std::vector<const CaseRun*>& runs) {
   DesignSummary d;
   d.name = name;
-  std::vector<double> out, fn, ft, dr;
+  std::vector<double> out, fn, ft, dr, hu, vi, vo, wb;
   std::map<std::string, std::vector<double>> zr;
   for (const CaseRun* r : runs) {
     const ChuteCaseResult& x = r->result;
+    hu.push_back(x.holdup_kg * x.scale_to_full);
+    wb.push_back(x.window_begin_s);
+    if (x.curved_speed_in_m_s > 0) vi.push_back(x.curved_speed_in_m_s);
+    if (x.curved_speed_out_m_s > 0) vo.push_back(x.curved_speed_out_m_s);
+    if (!x.steady) ++d.not_steady;
     d.per_seed_wear.push_back(wear_volume(s, x));
     d.per_seed_outlet.push_back(x.outlet_rate_kg_s * x.scale_to_full);
     fn.push_back(x.mean_fn_n * x.scale_to_full);
@@ -395,6 +407,10 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
   d.fn = stats(fn);
   d.ft = stats(ft);
   d.depth_rate = stats(dr);
+  d.holdup = stats(hu);
+  d.window_begin = stats(wb);
+  d.speed_in = vi.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vi);
+  d.speed_out = vo.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vo);
   for (auto& [z, v] : zr) d.zone_rates.emplace_back(z, stats(v));
   return d;
 }
@@ -608,6 +624,13 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       lj["reduction_percent"] = cases[0]["reduction_percent"];
       lj["throughput_ratio"] = cases[0]["throughput_ratio"];
     }
+    // Flow state in the window
+    report += "\nFlow in the window (full width; hold-up = ore mass in the chute and its feed stream):\n\n"
+              "| design | window starts (s) | steady | outlet (kg/s) | hold-up (kg) |\n|---|---|---|---|---|\n";
+    for (const auto& d : sums)
+      report += fmt::format("| {} | {:.2f} | {} | {} | {:.2f} |\n", d.name, d.window_begin.mean,
+                            d.not_steady == 0 ? "yes" : fmt::format("NO in {} case(s)", d.not_steady),
+                            pm(d.outlet.mean, d.outlet.se), d.holdup.mean);
     // Zone rates table
     report += "\nWear rate per zone (m³/s, full width):\n\n| design |";
     std::vector<std::string> znames;
@@ -626,10 +649,58 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       }
       report += "\n";
     }
-    if (s.scenario == Scenario::s3_loading)
+    if (s.scenario == Scenario::s3_loading) {
       report += "\nThesis (smooth, EDEM, full width): zone 1 (impact) 0.97e-10, zone 2 (curved) 1.72e-10, zone 3 "
                 "(outlet) 0.48e-10 m³/s; Roberts' analytic zone 2: 1.68e-10 m³/s.\n";
-    else
+      // Zone 2 against Roberts (Eq. 6.1-6.3): with the thesis's inputs
+      // (v0 = 5.34 m/s at first contact), and with the stream speed this
+      // run measured where zone 2 starts (the impact's losses excluded).
+      const design::ChuteParams& cp = s.smooth.params.chute;
+      double z2 = std::nan(""), z2se = std::nan("");
+      for (const auto& [z, st] : sums[0].zone_rates)
+        if (z == "curved") {
+          z2 = st.mean;
+          z2se = st.se;
+        }
+      analytic::ChuteFlowInputs in;
+      in.radius_m = cp.radius_m;
+      in.friction = s.op.mu_pw;  // the slice has no side walls: mu_e = wall friction
+      in.start_angle_rad = cp.impact_end_deg * M_PI / 180;
+      in.end_angle_rad = cp.arc_end_deg * M_PI / 180;
+      in.mass_flow_kg_s = s.op.feed_kg_s;
+      in.wear_coefficient_m2_n = s.op.alpha_m2_n;
+      analytic::ChuteFlowInputs thesis = in;
+      thesis.friction = 0.47;
+      thesis.entry_speed_m_s = 5.34;
+      thesis.entry_angle_rad = s.op.first_contact_deg * M_PI / 180;
+      const auto rt = analytic::roberts_chute_wear(thesis);
+      nlohmann::json rj = {{"dem_zone2_m3_s", jnum(z2)},
+                           {"dem_zone2_se_m3_s", jnum(z2se)},
+                           {"roberts_thesis_inputs_m3_s", rt.wear_rate_m3_s},
+                           {"deviation_thesis_inputs_percent", jnum(100 * (z2 / rt.wear_rate_m3_s - 1))},
+                           {"dem_speed_in_m_s", jnum(sums[0].speed_in.mean)},
+                           {"dem_speed_out_m_s", jnum(sums[0].speed_out.mean)}};
+      report += fmt::format("\n**Zone 2 against Roberts** (smooth): DEM {} m³/s; Roberts with the thesis's inputs "
+                            "(μe 0.47, 5.34 m/s at {:.2f}°) {:.3g} m³/s: {:+.1f} %.",
+                            pm(z2, z2se), s.op.first_contact_deg, rt.wear_rate_m3_s,
+                            100 * (z2 / rt.wear_rate_m3_s - 1));
+      if (std::isfinite(sums[0].speed_in.mean)) {
+        analytic::ChuteFlowInputs own = in;
+        own.entry_speed_m_s = sums[0].speed_in.mean;
+        own.entry_angle_rad = in.start_angle_rad;
+        const auto ro = analytic::roberts_chute_wear(own);
+        rj["roberts_dem_entry_m3_s"] = ro.wear_rate_m3_s;
+        rj["deviation_dem_entry_percent"] = jnum(100 * (z2 / ro.wear_rate_m3_s - 1));
+        rj["roberts_speed_out_m_s"] = ro.speed_end_m_s;
+        report += fmt::format(" The DEM stream enters zone 2 at {:.2f} m/s (Roberts' inputs give {:.2f} m/s, "
+                              "the impact takes the difference); Roberts from that entry speed with μ = {}: "
+                              "{:.3g} m³/s ({:+.1f} %), exit speed {:.2f} m/s (DEM {:.2f} m/s).",
+                              sums[0].speed_in.mean, rt.speed_start_m_s, s.op.mu_pw, ro.wear_rate_m3_s,
+                              100 * (z2 / ro.wear_rate_m3_s - 1), ro.speed_end_m_s, sums[0].speed_out.mean);
+      }
+      report += "\n";
+      lj["zone2_vs_roberts"] = rj;
+    } else
       report += fmt::format("\nMean wall forces (full width), smooth: normal {:.1f} N, tangential {:.1f} N "
                             "(thesis EDEM 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N).\n",
                             sums[0].fn.mean, sums[0].ft.mean);
