@@ -7,6 +7,7 @@
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <numeric>
 
@@ -24,6 +25,8 @@ using Fb = CGAL::Constrained_triangulation_face_base_2<K>;
 using TDS = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, TDS, CGAL::Exact_predicates_tag>;
 using P2 = K::Point_2;
+
+bool less_xy(const P2& a, const P2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); }
 }  // namespace
 
 std::vector<std::array<std::uint32_t, 3>> triangulate_2d(std::vector<std::array<double, 2>>& points,
@@ -64,20 +67,38 @@ std::vector<std::array<std::uint32_t, 3>> triangulate_2d(std::vector<std::array<
       if (CGAL::squared_distance(a, b) > max2) mids.push_back(CGAL::midpoint(a, b));
     }
     if (mids.empty()) break;
+    // CGAL's edge iterator reports an edge from whichever of its two faces
+    // has the lower address, so this list came out in an order that depends
+    // on the heap (the first mesh of a process differed from later ones).
+    // Sorted, the insertion sequence depends on the set of midpoints only.
+    std::sort(mids.begin(), mids.end(), less_xy);
+    mids.erase(std::unique(mids.begin(), mids.end()), mids.end());
     CGAL::spatial_sort(mids.begin(), mids.end());
     hint = CDT::Face_handle();
     for (const auto& m : mids) hint = cdt.insert(m, hint)->face();
   }
 
+  // Points the triangulation added (midpoints, constraint intersections) get
+  // ids in lexicographic (x, y) order.
+  std::vector<CDT::Vertex_handle> added;
   for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-    if (v->info().id == kNone) {
-      v->info().id = static_cast<std::uint32_t>(points.size());
-      points.push_back({v->point().x(), v->point().y()});
-    }
+    if (v->info().id == kNone) added.push_back(v);
+  std::sort(added.begin(), added.end(),
+            [](CDT::Vertex_handle a, CDT::Vertex_handle b) { return less_xy(a->point(), b->point()); });
+  for (CDT::Vertex_handle v : added) {
+    v->info().id = static_cast<std::uint32_t>(points.size());
+    points.push_back({v->point().x(), v->point().y()});
+  }
+  // Canonical triangle list: each triangle starts at its smallest id (the
+  // rotation keeps it CCW), and the list is sorted.
   std::vector<std::array<std::uint32_t, 3>> tris;
   tris.reserve(cdt.number_of_faces());
-  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-    tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    std::array<std::uint32_t, 3> t{f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id};
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    tris.push_back(t);
+  }
+  std::sort(tris.begin(), tris.end());
   if (alias) *alias = std::move(al);
   return tris;
 }

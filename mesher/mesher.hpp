@@ -100,6 +100,11 @@ SolidCheck check_surface(const WallMesh& mesh);
 /// `points`, including constraint intersection points).  Returns CCW
 /// triangles over the convex hull of the points.  `alias` (#P after the
 /// call) maps input indices of duplicate points to the kept index.
+/// Deterministic: the result depends on the input only (not on the heap or
+/// on earlier calls): cocircular ties are broken by CGAL's symbolic
+/// perturbation (lexicographic on the coordinates), added points are
+/// numbered in (x, y) order, and the triangles are sorted, each starting at
+/// its smallest index.
 std::vector<std::array<std::uint32_t, 3>> triangulate_2d(std::vector<std::array<double, 2>>& points,
                                                          const std::vector<std::array<std::uint32_t, 2>>& constraints,
                                                          double max_edge, std::vector<std::uint32_t>* alias = nullptr);
