@@ -313,11 +313,8 @@ void System::rebuild(bool reorder) {
   for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(n);
   // Packed copy in cell order (position, radius, index) for streaming scans.
-  struct Packed {
-    Vec3 x;
-    double r;
-  };
-  std::vector<Packed> packed(n);
+  std::vector<PackedParticle>& packed = packed_;
+  packed.resize(n);
   {
     std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (size_t i = 0; i < n; ++i) {
@@ -362,7 +359,7 @@ void System::rebuild(bool reorder) {
           const size_t c0 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x0);
           const size_t c1 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x1);
           for (uint32_t s = cell_start_[c0]; s < cell_start_[c1 + 1]; ++s) {
-            const Packed& P = packed[s];
+            const PackedParticle& P = packed[s];
             const double cut = ri + P.r + skin_;
             if (norm2(min_image(xi - P.x)) < cut * cut) {
               const uint32_t j = cell_items_[s];
@@ -416,9 +413,12 @@ void System::rebuild(bool reorder) {
       }
     }
   }
-  pf_.assign(np, Vec3{});
-  ti_.assign(np, Vec3{});
-  tj_.assign(np, Vec3{});
+  // Per-pair scratch: written by compute_forces for touching pairs and read
+  // only where nb_touch_ is set, so it needs no zeroing (a chute rebuilds
+  // every ~15 steps; zeroing 72 bytes per pair each time cost ~20 % of it).
+  pf_.resize(np);
+  ti_.resize(np);
+  tj_.resize(np);
   nb_touch_.assign(np, 0);
   // reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i
   rev_start_.assign(n + 1, 0);
@@ -1036,7 +1036,7 @@ size_t System::memory_bytes() const {
   return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
          b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
          b(rev_k_) + b(nb_xi_) + b(pf_) + b(ti_) + b(tj_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
-         b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(flag_);
+         b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(packed_) + b(flag_);
 }
 
 }  // namespace bionicwear::dem

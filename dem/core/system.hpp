@@ -191,6 +191,11 @@ class System {
   std::vector<uint16_t> wc_wall_;
   // cell list scratch
   std::vector<uint32_t> cell_start_, cell_items_, cell_of_;
+  struct PackedParticle {
+    Vec3 x;
+    double r;
+  };
+  std::vector<PackedParticle> packed_;  ///< positions and radii in cell order (rebuild scratch)
   // per-thread wear records
   std::vector<std::vector<WearRecord>> thread_rec_;
   StepTotals totals_;

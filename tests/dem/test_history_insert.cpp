@@ -46,3 +46,44 @@ TEST(History, InsertingAParticleKeepsPairSprings) {
   for (size_t i = 0; i < 2; ++i)
     for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(a.position(i)[k], b.position(i)[k]) << i << "," << k;
 }
+
+// The physics must not depend on when the neighbour list is rebuilt: a pair
+// that separates in the step of a rebuild must lose its tangential spring
+// exactly as it does between rebuilds (a stale spring would come back at
+// the next touch).
+TEST(History, RebuildCadenceDoesNotChangeTheResult) {
+  // A sphere bouncing on a held one, off-centre, under gravity: every
+  // bounce separates the pair and touches it again within the skin.
+  auto make = [] {
+    MaterialTable t;
+    const int a = t.add({"ore", 4850, 65e9 * 0.01, 0.24});
+    t.set_pair(a, a, {0.5, 0.5, 0.0});
+    SimParams sp;
+    sp.dt = 2e-6;
+    sp.skin = 2e-3;
+    System s(t, sp);
+    ParticleInit p;
+    p.radius = 2e-3;
+    p.flags = kLockX | kLockY | kLockZ | kNoRotation;
+    p.body_force = {0, 0, 4850 * 4.0 / 3.0 * M_PI * 8e-9 * 9.81};  // holds it against gravity
+    s.add_particle(p);
+    p = ParticleInit{};
+    p.radius = 2e-3;
+    p.position = {0.3e-3, 0, 4.1e-3};
+    p.velocity = {0.02, 0.01, -0.1};  // ten bounces in 20 000 steps
+    s.add_particle(p);
+    return s;
+  };
+  System a = make(), b = make();
+  for (int k = 0; k < 20000; ++k) {
+    b.force_rebuild();  // rebuild before every step
+    a.step();
+    b.step();
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.position(1)[k], b.position(1)[k]);  // bitwise
+    EXPECT_EQ(a.velocity(1)[k], b.velocity(1)[k]);
+    EXPECT_EQ(a.omega(1)[k], b.omega(1)[k]);
+  }
+  EXPECT_GT(b.rebuild_count(), a.rebuild_count() + 1000);
+}
