@@ -54,7 +54,10 @@ OperatingPoint s4_operating_point() {
   // hood tangent => tangent 24.59 deg below horizontal at impact.
   op.first_contact_deg = std::atan2(1.40, 4.92) * 180.0 / M_PI + 8.71;
   op.factory_height_m = 0.1;
-  op.factory_depth_m = 0.03;
+  // 45 mm across the stream: 100 t/h through the 0.1 m hood at 5.1 m/s
+  // needs a 25 % solid stream; at 30 mm (37 %) random insertion could not
+  // place the feed (it delivered 80 %).
+  op.factory_depth_m = 0.045;
   return op;
 }
 
@@ -100,14 +103,14 @@ FidelitySettings FidelitySpec::for_design(double period_m) const {
   return f;
 }
 
-bool SteadyDetector::add(double t, double outlet_kg, double holdup_kg, double feed_kg_s) {
-  samples_.push_back({t, outlet_kg, holdup_kg});
+bool SteadyDetector::add(double t, double fed_kg, double outlet_kg, double holdup_kg) {
+  samples_.push_back({t, fed_kg, outlet_kg, holdup_kg});
   const Sample* back = nullptr;
   for (const auto& q : samples_)
     if (q.t <= t - span_ * (1 - 1e-6)) back = &q;
   if (!back) return false;
-  const double out_rate = (outlet_kg - back->outlet) / (t - back->t);
-  return out_rate >= (1 - tol_) * feed_kg_s && std::abs(holdup_kg - back->holdup) <= tol_ * holdup_kg;
+  const double out = outlet_kg - back->outlet, in = fed_kg - back->fed;
+  return in > 0 && out >= (1 - tol_) * in && std::abs(holdup_kg - back->holdup) <= tol_ * holdup_kg;
 }
 
 nlohmann::json fidelity_to_json(const FidelitySettings& f) {
@@ -250,9 +253,10 @@ Vec3 v3(const design::Vec3& a) { return {a[0], a[1], a[2]}; }
 /// the mass due at random positions in the box, with the inlet velocity.
 class Feeder {
  public:
-  Feeder(const OperatingPoint& op, Vec3 centre, Vec3 along, Vec3 across_xz, double width, double rate,
-         std::uint64_t seed)
-      : op_(op), centre_(centre), along_(along), across_(across_xz), width_(width), rate_(rate), rng_(seed) {
+  Feeder(const OperatingPoint& op, Vec3 centre, Vec3 along, Vec3 across_xz, Vec3 velocity, double width,
+         double rate, std::uint64_t seed)
+      : op_(op), centre_(centre), along_(along), across_(across_xz), velocity_(velocity), width_(width),
+        rate_(rate), rng_(seed) {
     // Number fractions from mass fractions (discrete_distribution normalises).
     for (size_t k = 0; k < op.radii_m.size(); ++k)
       number_fraction_.push_back(op.mass_fractions[k] / analytic::sphere_mass(op.radii_m[k], op.ore_density));
@@ -294,7 +298,7 @@ class Feeder {
     for (size_t k = n_old; k < near.size(); ++k) {
       dem::ParticleInit pi;
       pi.position = near[k].first;
-      pi.velocity = {op_.inlet_vx_m_s, 0, op_.inlet_vz_m_s};
+      pi.velocity = velocity_;
       pi.radius = near[k].second;
       pi.material = material;
       sys.add_particle(pi);
@@ -306,7 +310,7 @@ class Feeder {
 
  private:
   OperatingPoint op_;
-  Vec3 centre_, along_, across_;
+  Vec3 centre_, along_, across_, velocity_;
   double width_, rate_;
   std::mt19937_64 rng_;
   std::vector<double> number_fraction_;
@@ -401,7 +405,12 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   // Reduced stiffness: the Hertz contact time grows as E^(-2/5), so the
   // step grows by the same factor to keep the steps per impact (not the
   // Rayleigh ratio, which would grow as E^(-1/2) and under-resolve impacts).
-  sp.dt = fid.dt_s > 0 ? fid.dt_s : (s3 ? 1.5e-6 : 1.0e-6) * std::pow(fid.stiffness_scale, -0.4);
+  // The thesis's steps are 1.5 us (S3) and 1 us (S4); `fast` starts from
+  // 1.5 us for both: the S4 stream hits the hood at 0.8 m/s normal speed,
+  // gentler than S3's 2.4 m/s, so its impacts take more steps at the same
+  // step (the Hertz contact time grows as v^(-1/5)).
+  const double base_dt = (s3 || fid.level == Fidelity::fast) ? 1.5e-6 : 1.0e-6;
+  sp.dt = fid.dt_s > 0 ? fid.dt_s : base_dt * std::pow(fid.stiffness_scale, -0.4);
   dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
   // Verlet skin for a fast stream: the list is rebuilt when a particle has
   // moved half the skin (at ~5.5 m/s that is every skin/2/(v dt) steps).
@@ -431,8 +440,17 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   const double half_depth = 0.5 * op.factory_depth_m;
   const double tan_term = std::sqrt(std::max(0.0, 1 - vn * vn)) / std::max(vn, 1e-3);
   const double clear = 2 * rmax + half_depth * tan_term + 0.5 * op.factory_height_m;
-  const Vec3 box_centre = p_hit + n_hit * rmax - along * clear;
-  Feeder feeder(op, box_centre, along, across, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
+  // The thesis's inlet velocity is the stream's velocity where it reaches
+  // the chute (S3: the 1.45 m drop from the belt), so the box sits on the
+  // ballistic path that arrives at the contact point with it: a time tau =
+  // clear / |v_in| upstream, the particles start with v_in - g tau.
+  const Vec3 gvec{0, 0, -9.81};
+  const double tau = clear / dem::norm(v_in);
+  const Vec3 u0 = v_in - gvec * tau;
+  const Vec3 box_centre = p_hit + n_hit * rmax - v_in * tau + gvec * (0.5 * tau * tau);
+  const Vec3 box_along = dem::normalized(u0);
+  across = dem::normalized(dem::cross(box_along, Vec3{0, 1, 0}));
+  Feeder feeder(op, box_centre, box_along, across, u0, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
 
   // Stream-speed probes at the start and end of the curved-sliding zone
   // (S3 zone 2): mass-weighted mean velocity along the bottom tangent of
@@ -526,7 +544,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     }
     if (any) sys.remove_particles(remove);
     if (fid.steady_auto && !in_window && (c + 1) % check_every == 0) {
-      if (steady.add(t, sys.sensor_mass(sensor), holdup(), res.feed_rate_kg_s)) {
+      if (steady.add(t, feeder.inserted(), sys.sensor_mass(sensor), holdup())) {
         win_b = t;
         win_e = t + fid.window_length_s;
       }

@@ -174,18 +174,20 @@ struct ChuteCaseResult {
 };
 
 /// The steady-state test of a chute run (FidelitySettings::steady_auto):
-/// fed samples of (time, cumulative outlet mass, hold-up) in time order,
-/// it reports steady when, against the latest sample at least `span_s`
-/// older, the outlet mass flow is >= (1 - tol) x the feed rate and the
-/// hold-up changed by at most tol x the hold-up.
+/// fed samples of (time, cumulative mass fed, cumulative outlet mass,
+/// hold-up) in time order, it reports steady when, against the latest
+/// sample at least `span_s` older, the outlet carried >= (1 - tol) x the
+/// mass fed in between and the hold-up changed by at most tol x the
+/// hold-up.  (Against the mass actually fed: a factory that falls short is
+/// reported on its own, `feed_shortfalls`.)
 class SteadyDetector {
  public:
   SteadyDetector(double span_s, double tol) : span_(span_s), tol_(tol) {}
-  bool add(double t, double outlet_kg, double holdup_kg, double feed_kg_s);
+  bool add(double t, double fed_kg, double outlet_kg, double holdup_kg);
 
  private:
   struct Sample {
-    double t, outlet, holdup;
+    double t, fed, outlet, holdup;
   };
   double span_, tol_;
   std::vector<Sample> samples_;

@@ -59,7 +59,7 @@ TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
   double found = -1;
   for (int k = 1; k <= 30 && found < 0; ++k) {
     const double t = 0.05 * k;
-    if (d.add(t, outlet(t), holdup(t), feed)) found = t;
+    if (d.add(t, feed * t, outlet(t), holdup(t))) found = t;
   }
   EXPECT_NEAR(found, 0.6, 1e-9);  // the first check whose last 0.1 s is all steady
   // Choking chute: the outlet carries 90 % of the feed, the rest piles up.
@@ -67,7 +67,7 @@ TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
   bool any = false;
   for (int k = 1; k <= 30; ++k) {
     const double t = 0.05 * k;
-    any |= c.add(t, 0.9 * feed * t, 0.1 * feed * t + 0.5, feed);
+    any |= c.add(t, feed * t, 0.9 * feed * t, 0.1 * feed * t + 0.5);
   }
   EXPECT_FALSE(any);
   // Steady outlet but a hold-up still growing by 8 % per 0.1 s: not steady.
@@ -75,7 +75,7 @@ TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
   any = false;
   for (int k = 1; k <= 30; ++k) {
     const double t = 0.05 * k;
-    any |= g.add(t, feed * t, std::exp(0.77 * t), feed);
+    any |= g.add(t, feed * t, feed * t, std::exp(0.77 * t));
   }
   EXPECT_FALSE(any);
 }
