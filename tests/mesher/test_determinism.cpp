@@ -17,6 +17,7 @@
 
 #include "design/design.hpp"
 #include "mesher/mesher.hpp"
+#include "tests/mesher/design_files.hpp"
 #include "mesher/stl_io.hpp"
 
 using namespace bionicwear;
@@ -24,8 +25,8 @@ using namespace bionicwear::mesher;
 namespace dz = bionicwear::design;
 
 namespace {
-std::filesystem::path designs() { return std::filesystem::path(BIONICWEAR_SOURCE_DIR) / "studies" / "designs"; }
-dz::Design load(const std::string& name) { return dz::load_design(designs() / (name + ".toml")); }
+using test_files::designs;
+using test_files::load;
 
 /// The slices the studies mesh (studies/chute_case.cpp, fast fidelity):
 /// one texture period wide (S3: 30 mm = d0, S4: 28 mm = 4 f0), bottom

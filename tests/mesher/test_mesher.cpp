@@ -17,6 +17,7 @@
 #include "design/util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
+#include "tests/mesher/design_files.hpp"
 #include "mesher/stl_io.hpp"
 
 using namespace bionicwear;
@@ -24,8 +25,8 @@ using namespace bionicwear::mesher;
 namespace dz = bionicwear::design;
 
 namespace {
-std::filesystem::path designs() { return std::filesystem::path(BIONICWEAR_SOURCE_DIR) / "studies" / "designs"; }
-dz::Design load(const std::string& name) { return dz::load_design(designs() / (name + ".toml")); }
+using test_files::designs;
+using test_files::load;
 
 /// Every border edge of the mesh must lie on the border of the (s, w) domain.
 void expect_conforming(const WallMesh& m, double s0, double s1, double w0, double w1) {
