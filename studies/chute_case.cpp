@@ -171,7 +171,9 @@ nlohmann::json ChuteCaseResult::to_json() const {
                  {"cutting_J", zt.cutting_j},
                  {"deformation_J", zt.deformation_j},
                  {"impact_mass_kg", zt.impact_mass_kg},
-                 {"area_m2", zt.area_m2}});
+                 {"area_m2", zt.area_m2},
+                 {"normal_force_N", zt.normal_force_n},
+                 {"tangential_force_N", zt.tangential_force_n}});
   return {{"zones", z},
           {"window_s", window_s},
           {"window_begin_s", window_begin_s},
@@ -239,6 +241,8 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
     zt.deformation_j = z["deformation_J"];
     zt.impact_mass_kg = z["impact_mass_kg"];
     zt.area_m2 = z["area_m2"];
+    zt.normal_force_n = z.value("normal_force_N", 0.0);
+    zt.tangential_force_n = z.value("tangential_force_N", 0.0);
     r.zones.push_back(zt);
   }
   return r;
@@ -499,7 +503,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   const auto steps_per_chunk = std::max<std::int64_t>(1, std::llround(chunk / sp.dt));
   const double chunk_s = static_cast<double>(steps_per_chunk) * sp.dt;
   const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / (steps_per_chunk * sp.dt))));
-  std::vector<double> a0, c0, d0;  // per-triangle snapshot at window start
+  std::vector<double> a0, c0, d0, in0, it0;  // per-triangle snapshot at window start
   double outlet0 = 0, fn_sum = 0, ft_sum = 0;
   std::int64_t f_samples = 0;
   bool in_window = false;
@@ -558,6 +562,8 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
       in_window = true;
       res.window_begin_s = t;
       a0 = wall.wear.archard_m3;
+      in0 = wall.wear.impulse_n_ns;
+      it0 = wall.wear.impulse_t_ns;
       c0 = wall.wear.cutting_j;
       d0 = wall.wear.deformation_j;
       outlet0 = sys.sensor_mass(sensor);
@@ -589,13 +595,19 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
         z.deformation_j += dd;
         z.impact_mass_kg += mass;
         z.area_m2 += wall.area(k);
+        z.normal_force_n += wall.wear.impulse_n_ns[k] - in0[k];  // impulse; divided by the window below
+        z.tangential_force_n += wall.wear.impulse_t_ns[k] - it0[k];
         res.archard_m3 += da;
         res.cutting_j += dc;
         res.deformation_j += dd;
         res.impact_mass_kg += mass;
         res.tri_wear_m3[k] = s3 ? da : mass / op.steel_density;
       }
-      for (auto& [id, z] : zt) res.zones.push_back(z);
+      for (auto& [id, z] : zt) {
+        z.normal_force_n /= res.window_s;
+        z.tangential_force_n /= res.window_s;
+        res.zones.push_back(z);
+      }
     }
     if ((c + 1) % series_every == 0 || t >= (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s) {
       SeriesPoint sp_;

@@ -130,6 +130,7 @@ struct ZoneTotals {
   double cutting_j = 0, deformation_j = 0;
   double impact_mass_kg = 0;   ///< E_c/eps_c + E_d/eps_d over the window
   double area_m2 = 0;
+  double normal_force_n = 0, tangential_force_n = 0;  ///< window-mean wall force on the zone (slice)
 };
 
 struct SeriesPoint {

@@ -353,6 +353,7 @@ struct DesignSummary {
   std::string name;
   double x = std::nan("");  ///< sensitivity parameter value
   Stats wear, outlet, fn, ft, depth_rate, holdup, speed_in, speed_out, window_begin;
+  Stats impact_fn, impact_ft;  ///< window-mean force on the impact zone, full width (NaN: not recorded)
   int not_steady = 0;
   std::vector<double> per_seed_wear, per_seed_outlet;
   std::vector<std::pair<std::string, Stats>> zone_rates;  ///< m3/s scaled to full width
@@ -373,6 +374,8 @@ struct DesignSummary {
              depth_rate.mean > 0 ? jnum(s.liner_thickness_m / depth_rate.mean / 3600.0) : nlohmann::json(nullptr)},
             {"zone_rates", zr},
             {"holdup_kg", holdup.mean},
+            {"impact_zone_normal_force_N", jnum(impact_fn.mean)},
+            {"impact_zone_tangential_force_N", jnum(impact_ft.mean)},
             {"window_begin_s", window_begin.mean},
             {"cases_not_steady", not_steady},
             {"curved_speed_in_m_s", jnum(speed_in.mean)},
@@ -383,7 +386,7 @@ struct DesignSummary {
 DesignSummary summarise(const StudySpec& s, const std::string& name, const std::vector<const CaseRun*>& runs) {
   DesignSummary d;
   d.name = name;
-  std::vector<double> out, fn, ft, dr, hu, vi, vo, wb;
+  std::vector<double> out, fn, ft, dr, hu, vi, vo, wb, ifn, ift;
   std::map<std::string, std::vector<double>> zr;
   for (const CaseRun* r : runs) {
     const ChuteCaseResult& x = r->result;
@@ -397,6 +400,11 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
     fn.push_back(x.mean_fn_n * x.scale_to_full);
     ft.push_back(x.mean_ft_n * x.scale_to_full);
     dr.push_back(x.max_depth_rate_m_s);
+    for (const auto& z : x.zones)
+      if (z.name == "impact" && z.normal_force_n > 0) {
+        ifn.push_back(z.normal_force_n * x.scale_to_full);
+        ift.push_back(z.tangential_force_n * x.scale_to_full);
+      }
     for (const auto& z : x.zones) {
       const double v = s.scenario == Scenario::s3_loading ? z.archard_m3 : z.impact_mass_kg / s.op.steel_density;
       zr[z.name].push_back(x.window_s > 0 ? v / x.window_s * x.scale_to_full : 0.0);
@@ -408,6 +416,8 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
   d.ft = stats(ft);
   d.depth_rate = stats(dr);
   d.holdup = stats(hu);
+  d.impact_fn = ifn.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(ifn);
+  d.impact_ft = ift.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(ift);
   d.window_begin = stats(wb);
   d.speed_in = vi.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vi);
   d.speed_out = vo.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vo);
@@ -701,9 +711,21 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       report += "\n";
       lj["zone2_vs_roberts"] = rj;
     } else
-      report += fmt::format("\nMean wall forces (full width), smooth: normal {:.1f} N, tangential {:.1f} N "
-                            "(thesis EDEM 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N).\n",
+    {
+      report += fmt::format("\nMean wall forces (full width), smooth, whole hood: normal {:.1f} N, tangential "
+                            "{:.1f} N.",
                             sums[0].fn.mean, sums[0].ft.mean);
+      if (std::isfinite(sums[0].impact_fn.mean))
+        report += fmt::format(" On the impact zone: normal {} N ({:+.0f} % against the impulse-momentum 37 N of "
+                              "Eq. 7.2), tangential {} N ({:+.0f} % against 17 N); thesis EDEM 30 N / 14 N.",
+                              pm(sums[0].impact_fn.mean, sums[0].impact_fn.se, "{:.1f}"),
+                              100 * (sums[0].impact_fn.mean / 37.0 - 1),
+                              pm(sums[0].impact_ft.mean, sums[0].impact_ft.se, "{:.1f}"),
+                              100 * (sums[0].impact_ft.mean / 17.0 - 1));
+      else
+        report += " (Thesis EDEM, impact area: 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N.)";
+      report += "\n";
+    }
     report += "\n";
     if (s.kind == StudyKind::sensitivity || s.kind == StudyKind::compare) write_plots(s, out, runs, sums, warnings);
     levels_json.push_back(lj);

@@ -166,6 +166,11 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   }
   EXPECT_GT(impact, 0.0);
   EXPECT_NEAR(total, r.archard_m3, 1e-12 * (1 + std::abs(total)));
+  // Zone forces from the normal impulse over the window add up to the
+  // window-mean wall force sampled once per feed interval.
+  double zone_fn = 0;
+  for (const auto& z : r.zones) zone_fn += z.normal_force_n;
+  EXPECT_NEAR(zone_fn, r.mean_fn_n, 0.1 * r.mean_fn_n);
   EXPECT_GT(r.mean_fn_n, 0.0);
   EXPECT_GT(r.max_particles, 100u);
   EXPECT_EQ(r.seed, 7u);
