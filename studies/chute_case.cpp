@@ -418,7 +418,8 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
   // Verlet skin for a fast stream: the list is rebuilt when a particle has
   // moved half the skin (at ~5.5 m/s that is every skin/2/(v dt) steps).
-  sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.4 * *std::max_element(op.radii_m.begin(), op.radii_m.end());
+  const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
+  sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.4 * rmax;
   if (slice) {
     sp.periodic_axis = 1;
     sp.periodic_lo = -0.5 * width;
@@ -435,8 +436,6 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   const Vec3 p_hit = v3(fh.point), n_hit = v3(fh.n);
   const Vec3 v_in = Vec3{op.inlet_vx_m_s, 0, op.inlet_vz_m_s};
   const Vec3 along = dem::normalized(v_in);
-  Vec3 across = dem::normalized(dem::cross(along, Vec3{0, 1, 0}));
-  const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
   // Box centre: upstream of the contact point along the stream, far enough
   // that the box clears the wall (distance along the stream to the wall
   // from any point of the box >= 2 rmax).
@@ -448,12 +447,11 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   // the chute (S3: the 1.45 m drop from the belt), so the box sits on the
   // ballistic path that arrives at the contact point with it: a time tau =
   // clear / |v_in| upstream, the particles start with v_in - g tau.
-  const Vec3 gvec{0, 0, -9.81};
   const double tau = clear / dem::norm(v_in);
-  const Vec3 u0 = v_in - gvec * tau;
-  const Vec3 box_centre = p_hit + n_hit * rmax - v_in * tau + gvec * (0.5 * tau * tau);
+  const Vec3 u0 = v_in - sp.gravity * tau;
+  const Vec3 box_centre = p_hit + n_hit * rmax - v_in * tau + sp.gravity * (0.5 * tau * tau);
   const Vec3 box_along = dem::normalized(u0);
-  across = dem::normalized(dem::cross(box_along, Vec3{0, 1, 0}));
+  const Vec3 across = dem::normalized(dem::cross(box_along, Vec3{0, 1, 0}));
   Feeder feeder(op, box_centre, box_along, across, u0, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
 
   // Stream-speed probes at the start and end of the curved-sliding zone
@@ -502,7 +500,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   const double chunk = 1e-3;  // feed / sink cadence
   const auto steps_per_chunk = std::max<std::int64_t>(1, std::llround(chunk / sp.dt));
   const double chunk_s = static_cast<double>(steps_per_chunk) * sp.dt;
-  const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / (steps_per_chunk * sp.dt))));
+  const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / chunk_s)));
   std::vector<double> a0, c0, d0, in0, it0;  // per-triangle snapshot at window start
   double outlet0 = 0, fn_sum = 0, ft_sum = 0;
   std::int64_t f_samples = 0;
@@ -518,6 +516,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   double win_b = fid.steady_auto ? kNever : fid.window_begin_s;
   double win_e = fid.steady_auto ? kNever : fid.window_end_s;
   const double t_cap = fid.steady_auto ? fid.sim_time_s : fid.window_end_s;
+  auto t_stop = [&] { return (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s; };
   const auto check_every = std::max<std::int64_t>(1, std::llround(0.05 / chunk_s));
   SteadyDetector steady(fid.steady_span_s, fid.steady_tol);
   auto holdup = [&] {
@@ -528,7 +527,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   double holdup_sum = 0;
   std::int64_t holdup_n = 0;
   for (std::int64_t c = 0;; ++c) {
-    if (sys.time() >= (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s) break;
+    if (sys.time() >= t_stop()) break;
     if (!feeder.feed(sys, sys.time() + chunk_s, m_ore)) ++res.feed_shortfalls;
     const double ps_before = static_cast<double>(sys.size());
     sys.run_steps(steps_per_chunk);
@@ -548,12 +547,9 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
     }
     if (any) sys.remove_particles(remove);
     if (fid.steady_auto && !in_window && (c + 1) % check_every == 0) {
-      if (steady.add(t, feeder.inserted(), sys.sensor_mass(sensor), holdup())) {
-        win_b = t;
-        win_e = t + fid.window_length_s;
-      }
-      if (win_b == kNever && t >= fid.sim_time_s - fid.window_length_s - 0.5 * chunk_s) {
-        res.steady = false;  // measured anyway, flagged
+      const bool passed = steady.add(t, feeder.inserted(), sys.sensor_mass(sensor), holdup());
+      if (passed || t >= fid.sim_time_s - fid.window_length_s - 0.5 * chunk_s) {
+        res.steady = passed;  // not passed by the last chance: measured anyway, flagged
         win_b = t;
         win_e = t + fid.window_length_s;
       }
@@ -609,7 +605,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
         res.zones.push_back(z);
       }
     }
-    if ((c + 1) % series_every == 0 || t >= (win_e < kNever ? win_e : t_cap) - 0.5 * chunk_s) {
+    if ((c + 1) % series_every == 0 || t >= t_stop()) {
       SeriesPoint sp_;
       sp_.t = t;
       sp_.archard_m3 = sum_all(wall.wear.archard_m3);

@@ -416,11 +416,11 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
   d.ft = stats(ft);
   d.depth_rate = stats(dr);
   d.holdup = stats(hu);
-  d.impact_fn = ifn.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(ifn);
-  d.impact_ft = ift.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(ift);
+  d.impact_fn = stats(ifn);
+  d.impact_ft = stats(ift);
   d.window_begin = stats(wb);
-  d.speed_in = vi.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vi);
-  d.speed_out = vo.empty() ? Stats{std::nan(""), std::nan(""), 0} : stats(vo);
+  d.speed_in = stats(vi);  // empty: NaN (no curved zone)
+  d.speed_out = stats(vo);
   for (auto& [z, v] : zr) d.zone_rates.emplace_back(z, stats(v));
   return d;
 }
@@ -672,17 +672,15 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
           z2 = st.mean;
           z2se = st.se;
         }
-      analytic::ChuteFlowInputs in;
-      in.radius_m = cp.radius_m;
-      in.friction = s.op.mu_pw;  // the slice has no side walls: mu_e = wall friction
-      in.start_angle_rad = cp.impact_end_deg * M_PI / 180;
-      in.end_angle_rad = cp.arc_end_deg * M_PI / 180;
-      in.mass_flow_kg_s = s.op.feed_kg_s;
-      in.wear_coefficient_m2_n = s.op.alpha_m2_n;
-      analytic::ChuteFlowInputs thesis = in;
-      thesis.friction = 0.47;
-      thesis.entry_speed_m_s = 5.34;
+      // The library's defaults are the thesis's inputs (mu_e 0.47, 5.34 m/s);
+      // geometry, feed and alpha come from the study.
+      analytic::ChuteFlowInputs thesis;
+      thesis.radius_m = cp.radius_m;
       thesis.entry_angle_rad = s.op.first_contact_deg * M_PI / 180;
+      thesis.start_angle_rad = cp.impact_end_deg * M_PI / 180;
+      thesis.end_angle_rad = cp.arc_end_deg * M_PI / 180;
+      thesis.mass_flow_kg_s = s.op.feed_kg_s;
+      thesis.wear_coefficient_m2_n = s.op.alpha_m2_n;
       const auto rt = analytic::roberts_chute_wear(thesis);
       nlohmann::json rj = {{"dem_zone2_m3_s", jnum(z2)},
                            {"dem_zone2_se_m3_s", jnum(z2se)},
@@ -691,13 +689,15 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                            {"dem_speed_in_m_s", jnum(sums[0].speed_in.mean)},
                            {"dem_speed_out_m_s", jnum(sums[0].speed_out.mean)}};
       report += fmt::format("\n**Zone 2 against Roberts** (smooth): DEM {} m³/s; Roberts with the thesis's inputs "
-                            "(μe 0.47, 5.34 m/s at {:.2f}°) {:.3g} m³/s: {:+.1f} %.",
-                            pm(z2, z2se), s.op.first_contact_deg, rt.wear_rate_m3_s,
+                            "(μe {}, {} m/s at {:.2f}°) {:.3g} m³/s: {:+.1f} %.",
+                            pm(z2, z2se), thesis.friction, thesis.entry_speed_m_s, s.op.first_contact_deg,
+                            rt.wear_rate_m3_s,
                             100 * (z2 / rt.wear_rate_m3_s - 1));
       if (std::isfinite(sums[0].speed_in.mean)) {
-        analytic::ChuteFlowInputs own = in;
+        analytic::ChuteFlowInputs own = thesis;
+        own.friction = s.op.mu_pw;  // the slice has no side walls: mu_e = wall friction
         own.entry_speed_m_s = sums[0].speed_in.mean;
-        own.entry_angle_rad = in.start_angle_rad;
+        own.entry_angle_rad = thesis.start_angle_rad;
         const auto ro = analytic::roberts_chute_wear(own);
         rj["roberts_dem_entry_m3_s"] = ro.wear_rate_m3_s;
         rj["deviation_dem_entry_percent"] = jnum(100 * (z2 / ro.wear_rate_m3_s - 1));
@@ -710,8 +710,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       }
       report += "\n";
       lj["zone2_vs_roberts"] = rj;
-    } else
-    {
+    } else {
       report += fmt::format("\nMean wall forces (full width), smooth, whole hood: normal {:.1f} N, tangential "
                             "{:.1f} N.",
                             sums[0].fn.mean, sums[0].ft.mean);

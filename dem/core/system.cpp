@@ -293,13 +293,14 @@ void System::rebuild(bool reorder) {
     cs *= 1.25;
   }
   const size_t ncell = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  // offset of a coordinate along the periodic axis into [0, period)
+  auto in_period = [&](double x) {
+    x -= params_.periodic_lo;
+    return x - plen * std::floor(x / plen);
+  };
   // cell coordinate along k of a coordinate (wrapped into the period)
   auto coord = [&](double x, int k) {
-    if (k == pa) {
-      x -= params_.periodic_lo;
-      x -= plen * std::floor(x / plen);
-      return std::min(static_cast<int>(x / h[k]), dims[k] - 1);
-    }
+    if (k == pa) return std::min(static_cast<int>(in_period(x) / h[k]), dims[k] - 1);
     return std::clamp(static_cast<int>(std::floor((x - lo[k]) / h[k])), 0, dims[k] - 1);
   };
   cell_of_.resize(n);
@@ -329,8 +330,7 @@ void System::rebuild(bool reorder) {
   // range as long as the period visits every cell once (min image decides).
   auto range = [&](double x, double c, int k, int& a, int& b) {
     if (k == pa) {
-      x -= params_.periodic_lo;
-      x -= plen * std::floor(x / plen);
+      x = in_period(x);
       a = static_cast<int>(std::floor((x - c) / h[k]));
       b = static_cast<int>(std::floor((x + c) / h[k]));
       if (b - a + 1 >= dims[k]) {
@@ -343,12 +343,11 @@ void System::rebuild(bool reorder) {
     b = std::min(dims[k] - 1, static_cast<int>(std::floor((x + c - lo[k]) / h[k])));
   };
   auto wrapc = [&](int q, int k) { return k == pa ? ((q % dims[k]) + dims[k]) % dims[k] : q; };
-  const double rmx = rmax;
   auto scan = [&](size_t i, std::vector<uint32_t>& out) -> uint32_t {
     const size_t first = out.size();
     const Vec3 xi = x_[i];
     const double ri = r_[i];
-    const double ci = ri + rmx + skin_;
+    const double ci = ri + rmax + skin_;
     int a[3], b[3];
     for (int k = 0; k < 3; ++k) range(xi[k], ci, k, a[k], b[k]);
     for (int z = a[2]; z <= b[2]; ++z) {
@@ -378,14 +377,15 @@ void System::rebuild(bool reorder) {
     return static_cast<uint32_t>(out.size() - first);
   };
   const int nthr = omp_get_max_threads();
-  std::vector<std::vector<uint32_t>> tj(static_cast<size_t>(nthr));
+  std::vector<std::vector<uint32_t>>& tj = thread_nb_;  // kept between rebuilds (capacity)
+  if (tj.size() < static_cast<size_t>(nthr)) tj.resize(static_cast<size_t>(nthr));
+  for (auto& b : tj) b.clear();
   std::vector<size_t> tfirst(static_cast<size_t>(nthr), n);
   nb_start_.assign(n + 1, 0);
 #pragma omp parallel if (n >= params_.parallel_min)
   {
     const int tid = thread_id();
     auto& buf = tj[static_cast<size_t>(tid)];
-    buf.clear();
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (tfirst[static_cast<size_t>(tid)] == n) tfirst[static_cast<size_t>(tid)] = i;

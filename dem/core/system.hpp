@@ -198,6 +198,8 @@ class System {
   std::vector<PackedParticle> packed_;  ///< positions and radii in cell order (rebuild scratch)
   // per-thread wear records
   std::vector<std::vector<WearRecord>> thread_rec_;
+  // per-thread neighbour lists of a rebuild (scratch)
+  std::vector<std::vector<uint32_t>> thread_nb_;
   StepTotals totals_;
   // sensors
   std::vector<Vec3> sensor_p_, sensor_n_;

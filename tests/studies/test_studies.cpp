@@ -25,6 +25,15 @@ std::string error_of(const std::string& text) {
   }
   return "";
 }
+/// S3 fast settings for a short run with a fixed window [begin, end] (end = run length).
+FidelitySettings short_s3(double begin, double end) {
+  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  f.sim_time_s = end;
+  f.window_begin_s = begin;
+  f.window_end_s = end;
+  f.steady_auto = false;
+  return f;
+}
 const char* kHead =
     "[study]\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\ndesigns = "
     "[\"designs/abrasive_g2.toml\"]\n";
@@ -147,11 +156,7 @@ TEST(StudyFile, S4ReadingGivesTheThesisImpactAngle) {
 
 TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "loading_smooth.toml");
-  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
-  f.sim_time_s = 0.12;
-  f.window_begin_s = 0.06;
-  f.window_end_s = 0.12;
-  f.steady_auto = false;
+  const FidelitySettings f = short_s3(0.06, 0.12);
   const OperatingPoint op = s3_operating_point();
   const ChuteCaseResult r = run_chute_case(p, op, f, 7);
   // The factory delivers the slice's share of 27.78 kg/s.
@@ -178,11 +183,7 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
 
 TEST(ChuteCase, SameSeedSameResult) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "abrasive_g2.toml");
-  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
-  f.sim_time_s = 0.05;
-  f.window_begin_s = 0.02;
-  f.window_end_s = 0.05;
-  f.steady_auto = false;
+  const FidelitySettings f = short_s3(0.02, 0.05);
   const ChuteCaseResult a = run_chute_case(p, s3_operating_point(), f, 3);
   const ChuteCaseResult b = run_chute_case(p, s3_operating_point(), f, 3);
   EXPECT_EQ(a.archard_m3, b.archard_m3);
