@@ -1,6 +1,7 @@
 #include "optimize/run.hpp"
 
 #include <nlopt.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -122,6 +123,30 @@ class Driver {
     c.feasible = c.n_ok > 0 && c.rule_violation <= kFeasTol && tp_ok;
   }
 
+  /// One stderr line per finished evaluation (RunOptions::log), so a log
+  /// file shows how far a long run is.
+  void log_record(const Record& r, bool cached) const {
+    if (!opt_.log) return;
+    std::string xs;
+    for (const auto& [n, v] : r.task.c.x) xs += fmt::format("{}{}={:.6g}", xs.empty() ? "" : " ", n, v);
+    const std::string what = r.task.baseline ? "smooth baseline" : xs;
+    if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\r\x1b[K");  // over the progress line
+    if (!r.eval.ok)
+      fmt::print(stderr, "[{} evaluated] {} seed {}: FAILED: {}\n", farm_.stats().evaluated, what, r.task.seed,
+                 r.eval.error);
+    else
+      fmt::print(stderr, "[{} evaluated] {} seed {}: objective {:.6g}, throughput {:.4g}{}\n",
+                 farm_.stats().evaluated, what, r.task.seed, r.eval.objective, r.eval.throughput,
+                 cached ? " (from the history)" : fmt::format(", {:.0f} s", r.eval.wall_s));
+  }
+  std::vector<Record> run_tasks(const std::vector<Task>& tasks,
+                                const std::function<void(std::size_t, const Record&, bool)>& also = {}) {
+    return farm_.run(tasks, [&](std::size_t i, const Record& r, bool cached) {
+      log_record(r, cached);
+      if (also) also(i, r, cached);
+    });
+  }
+
   void progress_tick() {
     if (progress_) progress_->update(static_cast<double>(res_.candidates.size()),
                                      fmt::format("{} evaluated, {} cached", farm_.stats().evaluated, farm_.stats().cache_hits));
@@ -130,7 +155,7 @@ class Driver {
   // ---- baseline
   void run_baseline() {
     res_.baseline_replicates = std::max(R_, s_.noise.sigma ? 1 : 2);
-    auto recs = farm_.run(baseline_tasks());
+    auto recs = run_tasks(baseline_tasks());
     std::vector<double> f, t;
     double model_std = 0;
     for (const auto& r : recs) {
@@ -181,7 +206,7 @@ class Driver {
       }
       ++evaluated_points_;
       c.n = R_;
-      farm_.run(tasks_for(c, 0, R_));
+      run_tasks(tasks_for(c, 0, R_));
       aggregate(c);
     }
     res_.candidates.push_back(c);
@@ -529,7 +554,7 @@ class Driver {
     }
     Progress prog("sweep", static_cast<double>(tasks.size()), opt_.progress);
     std::size_t done = 0;
-    auto recs = farm_.run(tasks, [&](std::size_t, const Record&, bool) {
+    auto recs = run_tasks(tasks, [&](std::size_t, const Record&, bool) {
       prog.update(static_cast<double>(++done),
                   fmt::format("{} evaluated, {} cached", farm_.stats().evaluated, farm_.stats().cache_hits));
     });
@@ -574,7 +599,7 @@ class Driver {
         tasks.insert(tasks.end(), t.begin(), t.end());
         c.n += extra;
       }
-      farm_.run(tasks);
+      run_tasks(tasks);
       for (int k = 0; k < top; ++k) aggregate(res_.candidates[static_cast<std::size_t>(feas[static_cast<std::size_t>(k)])]);
       feas.erase(std::remove_if(feas.begin(), feas.end(),
                                 [&](int i) { return !res_.candidates[static_cast<std::size_t>(i)].feasible; }),

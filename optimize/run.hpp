@@ -39,6 +39,7 @@ struct RunOptions {
   bool plots = true;
   bool retry_failed = false;       ///< re-run failures found in the history
   bool progress = false;           ///< force the progress line
+  bool log = false;                ///< one stderr line per finished evaluation (the CLI sets it)
   FarmOptions farm;
 };
 

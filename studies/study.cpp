@@ -1,7 +1,14 @@
 #include "studies/study.hpp"
 
+#include <omp.h>
+
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <fstream>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <numeric>
 #include <sstream>
 
@@ -300,11 +307,18 @@ StudySpec load_study(const fs::path& path, const std::optional<Fidelity>& fideli
   return study_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override);
 }
 
+int study_jobs(int requested, int cases) {
+  require(requested >= 0, "--jobs", requested, "must be >= 0 (0: one case per core)");
+  int j = requested;
+  if (j == 0) j = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::max(1, std::min(j, cases));
+}
+
 namespace {
 
 /// Runs (or reads back) one case.
 CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::uint64_t seed, const fs::path& out,
-                 const StudyOptions& opts, int index, int total) {
+                 const StudyOptions& opts, int index, int total, bool show_bar) {
   CaseRun cr;
   cr.design = d.name;
   cr.level = level;
@@ -325,13 +339,19 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
       return cr;
     }
   }
-  Progress bar(fmt::format("[{}/{}] {} {} seed {}", index, total, d.name, to_string(level), seed), f.sim_time_s,
-               opts.progress);
+  // Cases running side by side log a line when they start and when they
+  // end; one case at a time gets the progress line (on a TTY).
+  std::optional<Progress> bar;
+  if (show_bar)
+    bar.emplace(fmt::format("[{}/{}] {} {} seed {}", index, total, d.name, to_string(level), seed), f.sim_time_s,
+                opts.progress);
+  else if (!opts.quiet)
+    fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
   cr.result = run_chute_case(d.params, s.op, f, seed, [&](double t, double, size_t n) {
-    bar.update(t, fmt::format("t={:.3f}s {} particles", t, n));
+    if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
   });
-  bar.finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
-  if (!opts.quiet && !bar.enabled())
+  if (bar) bar->finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
+  if (!opts.quiet && !(bar && bar->enabled()))
     fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s, window {:.2f}-{:.2f} s{}\n",
                index, total, d.name, to_string(level), seed, cr.result.wall_s,
                cr.result.particle_steps / cr.result.wall_s, cr.result.window_begin_s,
@@ -508,13 +528,50 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   std::vector<Fidelity> levels = s.kind == StudyKind::validation ? s.fidelities : std::vector<Fidelity>{s.fidelity};
   std::vector<const StudyDesign*> designs{&s.smooth};
   for (const auto& d : s.designs) designs.push_back(&d);
-  const int total = static_cast<int>(levels.size() * designs.size() * s.seeds.size());
-  std::vector<CaseRun> runs;
-  runs.reserve(static_cast<size_t>(total));
-  int index = 0;
+  struct Task {
+    Fidelity level;
+    const StudyDesign* design;
+    std::uint64_t seed;
+  };
+  std::vector<Task> tasks;
   for (Fidelity level : levels)
     for (const StudyDesign* d : designs)
-      for (std::uint64_t seed : s.seeds) runs.push_back(run_case(s, *d, level, seed, out, opts, ++index, total));
+      for (std::uint64_t seed : s.seeds) tasks.push_back({level, d, seed});
+  const int total = static_cast<int>(tasks.size());
+  std::vector<CaseRun> runs(tasks.size());
+  // Cases are independent: `jobs` of them run side by side, each with its
+  // share of the OpenMP threads (the DEM is bitwise independent of the
+  // thread count, so the results do not depend on the split).
+  const int jobs = study_jobs(opts.jobs, total);
+  const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mu;
+  auto worker = [&] {
+    if (jobs > 1) omp_set_num_threads(threads_per_job);
+    for (size_t i = next++; i < tasks.size() && !failed; i = next++) {
+      try {
+        runs[i] = run_case(s, *tasks[i].design, tasks[i].level, tasks[i].seed, out, opts, static_cast<int>(i) + 1,
+                           total, jobs == 1);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mu);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  if (jobs == 1) {
+    worker();
+  } else {
+    if (!opts.quiet)
+      fmt::print(stderr, "{}: {} cases, {} side by side with {} thread(s) each\n", s.name, total, jobs,
+                 threads_per_job);
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  if (error) std::rethrow_exception(error);
 
   std::vector<std::string> warnings;
   // STL of every design (closed liner solid, CGAL-checked).

@@ -62,7 +62,14 @@ FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const desi
 struct StudyOptions {
   bool progress = false;   ///< force the progress line (default: only on a TTY)
   bool quiet = false;
+  /// Cases run side by side (each with its share of the OpenMP threads);
+  /// 0: one per core, capped by the number of cases.
+  int jobs = 1;
 };
+
+/// The number of cases a study runs side by side for a requested `jobs`
+/// (0: one per core) and `cases` cases.
+int study_jobs(int requested, int cases);
 
 /// Runs the study into `out_dir`; returns summary.json's content.
 nlohmann::json run_study(const StudySpec& spec, const std::filesystem::path& out_dir, const StudyOptions& opts = {});

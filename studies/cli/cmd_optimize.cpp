@@ -44,6 +44,7 @@ void run_study_command(const std::string& command, const OptimizeArgs& a) {
   ro.plots = !a.no_plots;
   ro.retry_failed = a.retry_failed;
   ro.progress = a.progress;
+  ro.log = !a.quiet;
   ro.farm.retries = a.retries;
   const opt::Study s = opt::load_study(a.study, command);
   const opt::RunResult r = opt::run_study(s, ro, mpi);

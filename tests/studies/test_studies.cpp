@@ -5,6 +5,10 @@
 #include <cmath>
 #include <filesystem>
 
+#include <unistd.h>
+
+#include <fmt/format.h>
+
 #include "design/design.hpp"
 #include "design/util/error.hpp"
 #include "studies/chute_case.hpp"
@@ -195,4 +199,32 @@ TEST(ChuteCase, WrongChuteForScenarioIsAnError) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
   EXPECT_THROW(run_chute_case(p, s3_operating_point(), default_fidelity(Scenario::s3_loading, Fidelity::fast, 0), 1),
                InputError);
+}
+
+TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
+  // A two-case study (smooth, group 2) on a short fixed window, run one case
+  // at a time and two side by side: the DEM does not depend on the thread
+  // split, so every case and the summary must be identical.
+  const std::string text = std::string(kHead) +
+                           "name = \"jobs\"\nwrite_vtk = false\nwrite_stl = false\n"
+                           "[fidelity.fast]\nsim_time_s = 0.05\nwindow_s = [0.02, 0.05]\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "jobs.toml");
+  const fs::path base = fs::temp_directory_path() / fmt::format("bw_study_jobs_{}", ::getpid());
+  fs::remove_all(base);
+  StudyOptions one{false, true, 1}, two{false, true, 2};
+  const nlohmann::json a = run_study(s, base / "one", one);
+  const nlohmann::json b = run_study(s, base / "two", two);
+  for (const char* d : {"smooth", "bionic"}) {
+    SCOPED_TRACE(d);
+    EXPECT_GT(a[d]["wear_volume_m3"].get<double>(), 0.0);
+    EXPECT_EQ(a[d]["per_seed_wear_volume_m3"], b[d]["per_seed_wear_volume_m3"]);
+    EXPECT_EQ(a[d]["outlet_rate_kg_s"], b[d]["outlet_rate_kg_s"]);
+  }
+  EXPECT_EQ(a["reduction_percent"], b["reduction_percent"]);
+  EXPECT_TRUE(fs::exists(base / "two" / "report.md"));
+  EXPECT_TRUE(fs::exists(base / "two" / "cases" / "abrasive_g2_fast_seed1" / "result.json"));
+  EXPECT_EQ(study_jobs(0, 1), 1);  // never more jobs than cases
+  EXPECT_EQ(study_jobs(3, 2), 2);
+  EXPECT_THROW(study_jobs(-1, 2), InputError);
+  fs::remove_all(base);
 }
