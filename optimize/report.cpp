@@ -175,6 +175,33 @@ nlohmann::json candidate_json(const RunResult& r, const CandidateResult& c) {
           {"feasible", c.feasible}};
 }
 
+/// The candidate at the study's start point (every variable has `start`,
+/// matched within half a grid step), or nullptr.
+const CandidateResult* start_candidate(const Study& s, const RunResult& r) {
+  if (s.command != "optimize" || s.variables.empty()) return nullptr;
+  for (const auto& v : s.variables)
+    if (!v.start) return nullptr;
+  for (const auto& c : r.candidates) {
+    if (c.n_ok == 0) continue;
+    bool same = true;
+    for (const auto& v : s.variables) {
+      const auto it = c.x.find(v.name);
+      const double tol = std::max(0.5 * v.grid(), 1e-9 * std::max(1.0, std::abs(*v.start)));
+      if (it == c.x.end() || std::abs(it->second - *v.start) > tol) same = false;
+    }
+    if (same) return &c;
+  }
+  return nullptr;
+}
+
+/// Standard error of a candidate's mean: its sample spread over replicates,
+/// or the run's noise estimate for a single replicate.
+double mean_se(const RunResult& r, const CandidateResult& c) {
+  if (c.n_ok <= 0) return NAN;
+  const double sd = c.n_ok >= 2 ? c.std : std::max(c.std, r.sigma);
+  return sd / std::sqrt(static_cast<double>(c.n_ok));
+}
+
 }  // namespace
 
 void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
@@ -231,6 +258,16 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                                                               : nlohmann::json(nullptr);
   j["throughput_ratio"] = best ? jnum(best->throughput_ratio) : nlohmann::json(nullptr);
   j["throughput_tol"] = s.throughput_tol;
+  // Against the start design (for the chute studies: the thesis's group 2).
+  const CandidateResult* start = start_candidate(s, res);
+  double vs_start_pct = NAN, vs_start_se = NAN;
+  if (start && best) {
+    vs_start_pct = 100.0 * (start->mean - best->mean) / start->mean;
+    vs_start_se = std::hypot(mean_se(res, *start), mean_se(res, *best));
+    j["start"] = candidate_json(res, *start);
+    j["best_vs_start_pct"] = jnum(vs_start_pct);
+    j["best_vs_start_difference_se"] = jnum(vs_start_se);
+  }
   j["noise"] = {{"sigma", res.sigma}, {"ftol_abs", res.ftol_abs}, {"k_sigma", s.noise.k_sigma},
                 {"replicates", s.noise.replicates}};
   nlohmann::json ind = nlohmann::json::array();
@@ -271,6 +308,13 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                       "(constraint ≥ {:.4f}).\n\n",
                       best->mean, best->std, best->n_ok, reduction_pct(res, best->mean), best->throughput_ratio,
                       1.0 - s.throughput_tol);
+    if (start && start != best)
+      md << fmt::format("Against the start design (order {}, objective {:.6g}): the best is {:.2f} % lower; the "
+                        "difference {:.3g} is {:.1f} standard errors ({:.3g}).\n\n",
+                        start->order, start->mean, vs_start_pct, start->mean - best->mean,
+                        (start->mean - best->mean) / vs_start_se, vs_start_se);
+    else if (start)
+      md << "The start design is the best design found.\n\n";
     if (res.indistinguishable.size() > 1)
       md << res.indistinguishable.size() - 1 << " other candidate(s) are within " << s.noise.k_sigma
          << " standard errors of the best (see summary.json).\n\n";

@@ -686,6 +686,18 @@ max_evals = 200
   const auto h = read_history(dir);
   ASSERT_FALSE(h.empty());
   EXPECT_TRUE(h.back()["eval"].contains("extra"));
+  // The summary compares the best with the start design (a0 4, b0 1).
+  std::ifstream sj(dir + "/summary.json");
+  const nlohmann::json sum = nlohmann::json::parse(sj);
+  ASSERT_TRUE(sum.contains("start"));
+  EXPECT_DOUBLE_EQ(sum["start"]["x"]["a0"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(sum["start"]["x"]["b0"].get<double>(), 1.0);
+  const double f0 = sum["start"]["objective"], fb = sum["best"]["objective"];
+  EXPECT_GT(f0, fb);
+  EXPECT_NEAR(sum["best_vs_start_pct"].get<double>(), 100.0 * (f0 - fb) / f0, 1e-9);
+  std::ifstream md(dir + "/report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("Against the start design"), std::string::npos);
   fs::remove_all(dir);
   // Other settings, continuous variables: never evaluated where a0 < b0 either.
   for (const std::string opt : {"algorithm = \"LN_COBYLA\"", "algorithm = \"LN_SBPLX\"\nconstraint_handling = \"penalty\"",
