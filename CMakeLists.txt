@@ -41,16 +41,27 @@ find_package(TBB REQUIRED CONFIG)           # before OpenVDB's own FindTBB
 find_package(CGAL REQUIRED)
 find_package(OpenVDB REQUIRED)
 
-# --- version header ---------------------------------------------------------
+# --- version header (stamped at build time: scripts/stamp.cmake) -------------
 find_package(Git QUIET)
-set(BIONICWEAR_GIT "unknown")
-if(GIT_FOUND AND EXISTS "${PROJECT_SOURCE_DIR}/.git")
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                  OUTPUT_VARIABLE BIONICWEAR_GIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                  ERROR_QUIET)
-endif()
-configure_file(design/util/version.hpp.in ${PROJECT_BINARY_DIR}/generated/bionicwear/version.hpp @ONLY)
+file(GLOB_RECURSE BIONICWEAR_MODEL_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/design/*.cpp ${PROJECT_SOURCE_DIR}/design/*.hpp
+     ${PROJECT_SOURCE_DIR}/mesher/*.cpp ${PROJECT_SOURCE_DIR}/mesher/*.hpp
+     ${PROJECT_SOURCE_DIR}/dem/*.cpp ${PROJECT_SOURCE_DIR}/dem/*.hpp
+     ${PROJECT_SOURCE_DIR}/studies/chute_case.cpp ${PROJECT_SOURCE_DIR}/studies/chute_case.hpp
+     ${PROJECT_SOURCE_DIR}/studies/chute_objective.cpp ${PROJECT_SOURCE_DIR}/studies/chute_objective.hpp)
+list(FILTER BIONICWEAR_MODEL_SOURCES EXCLUDE REGEX "/design/util/(metadata|progress)\\.")
+string(REPLACE ";" "\n" BIONICWEAR_MODEL_LIST "${BIONICWEAR_MODEL_SOURCES}")
+file(WRITE ${PROJECT_BINARY_DIR}/generated/model_sources.txt "${BIONICWEAR_MODEL_LIST}\n")
+string(TOUPPER "${CMAKE_BUILD_TYPE}" BIONICWEAR_BT)
+set(BIONICWEAR_STAMP_EXTRA "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${BIONICWEAR_BT}} native=${BIONICWEAR_NATIVE}")
+set(BIONICWEAR_STAMP_ARGS -DGIT=${GIT_EXECUTABLE} -DSRC=${PROJECT_SOURCE_DIR}
+    -DLIST=${PROJECT_BINARY_DIR}/generated/model_sources.txt "-DEXTRA=${BIONICWEAR_STAMP_EXTRA}"
+    -DVERSION=${PROJECT_VERSION} -DOUT=${PROJECT_BINARY_DIR}/generated/bionicwear/version.hpp)
+execute_process(COMMAND ${CMAKE_COMMAND} ${BIONICWEAR_STAMP_ARGS} -P ${PROJECT_SOURCE_DIR}/scripts/stamp.cmake)
+add_custom_target(bionicwear_stamp
+                  COMMAND ${CMAKE_COMMAND} ${BIONICWEAR_STAMP_ARGS} -P ${PROJECT_SOURCE_DIR}/scripts/stamp.cmake
+                  BYPRODUCTS ${PROJECT_BINARY_DIR}/generated/bionicwear/version.hpp
+                  COMMENT "provenance stamp (git revision, model hash)" VERBATIM)
 
 # --- stage libraries ---------------------------------------------------------
 add_subdirectory(design)

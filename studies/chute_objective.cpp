@@ -76,7 +76,7 @@ class ChuteEvaluator : public opt::Evaluator {
   }
 
  private:
-  static std::string kVersionForKey() { return run_metadata()["version"].get<std::string>(); }
+  static std::string kVersionForKey() { return model_version(); }
 
   opt::Evaluation run(const design::DesignParams& p, std::uint64_t seed) {
     const double period = p.texture.model == design::TextureModel::abrasive ? p.texture.abrasive.d0_m

@@ -134,7 +134,7 @@ nlohmann::json case_config(const StudySpec& s, const design::DesignParams& d, co
           {"fidelity", fidelity_to_json(f)},
           {"operating", s.resolved.value("operating", nlohmann::json::object())},
           {"seed", seed},
-          {"version", run_metadata()["version"]}};
+          {"version", model_version()}};
 }
 
 }  // namespace

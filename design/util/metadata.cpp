@@ -21,12 +21,17 @@ void set_command_line(int argc, const char* const* argv) {
   command_line().assign(argv, argv + argc);
 }
 
-std::string version_string() { return std::string(kVersion) + " (git " + kGitRevision + ")"; }
+std::string version_string() {
+  return std::string(kVersion) + " (git " + kGitRevision + ", model " + kModelHash + ")";
+}
+
+std::string model_version() { return std::string(kVersion) + "+" + kModelHash; }
 
 nlohmann::json run_metadata() {
   nlohmann::json j;
   j["version"] = kVersion;
   j["git"] = kGitRevision;
+  j["model"] = kModelHash;
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));

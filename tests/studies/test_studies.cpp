@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 
 #include "design/design.hpp"
 #include "design/util/error.hpp"
+#include "design/util/metadata.hpp"
 #include "studies/chute_case.hpp"
 #include "studies/study.hpp"
 
@@ -45,7 +47,7 @@ const char* kHead =
 
 TEST(StudyFile, ShippedStudiesParse) {
   for (const char* f : {"default.toml", "s3_base.toml", "s4_base.toml", "s3_sensitivity.toml", "s4_sensitivity.toml",
-                        "s3_sensitivity_b0.toml", "validation_s3.toml"}) {
+                        "s3_sensitivity_b0.toml", "validation_s3.toml", "s4_inlet_6p28.toml"}) {
     SCOPED_TRACE(f);
     const StudySpec s = load_study(kStudies / f);
     EXPECT_FALSE(s.designs.empty());
@@ -222,7 +224,11 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   }
   EXPECT_EQ(a["reduction_percent"], b["reduction_percent"]);
   EXPECT_TRUE(fs::exists(base / "two" / "report.md"));
-  EXPECT_TRUE(fs::exists(base / "two" / "cases" / "abrasive_g2_fast_seed1" / "result.json"));
+  const fs::path rj = base / "two" / "cases" / "abrasive_g2_fast_seed1" / "result.json";
+  ASSERT_TRUE(fs::exists(rj));
+  std::ifstream in(rj);
+  // Read-back keys on the model version (sources that shape results), not the git revision.
+  EXPECT_EQ(nlohmann::json::parse(in)["config"]["version"], model_version());
   EXPECT_EQ(study_jobs(0, 1), 1);  // never more jobs than cases
   EXPECT_EQ(study_jobs(3, 2), 2);
   EXPECT_THROW(study_jobs(-1, 2), InputError);

@@ -6,6 +6,7 @@
 
 #include "design/util/atomic_file.hpp"
 #include "design/util/error.hpp"
+#include "design/util/metadata.hpp"
 #include "design/util/params.hpp"
 
 using namespace bionicwear;
@@ -58,4 +59,14 @@ TEST(AtomicFile, WritesWholeFileOrNothing) {
   EXPECT_EQ(l1, "{\"a\":1}");
   EXPECT_EQ(l2, "{\"a\":2}");
   fs::remove_all(dir);
+}
+
+TEST(Provenance, ModelHashIsStampedIntoMetadataAndCacheVersion) {
+  const nlohmann::json m = run_metadata();
+  const std::string model = m.at("model").get<std::string>();
+  ASSERT_EQ(model.size(), 12u);
+  EXPECT_EQ(model.find_first_not_of("0123456789abcdef"), std::string::npos) << model;
+  EXPECT_EQ(model_version(), m.at("version").get<std::string>() + "+" + model);
+  EXPECT_NE(version_string().find("model " + model), std::string::npos) << version_string();
+  EXPECT_FALSE(m.at("git").get<std::string>().empty());
 }
