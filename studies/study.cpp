@@ -374,6 +374,7 @@ struct DesignSummary {
   double x = std::nan("");  ///< sensitivity parameter value
   Stats wear, outlet, fn, ft, depth_rate, holdup, speed_in, speed_out, window_begin;
   Stats impact_fn, impact_ft;  ///< window-mean force on the impact zone, full width (NaN: not recorded)
+  Stats below_fn;              ///< S4: normal force on the hood below the impact zone (NaN: not recorded)
   int not_steady = 0;
   std::vector<double> per_seed_wear, per_seed_outlet;
   std::vector<std::pair<std::string, Stats>> zone_rates;  ///< m3/s scaled to full width
@@ -396,6 +397,7 @@ struct DesignSummary {
             {"holdup_kg", holdup.mean},
             {"impact_zone_normal_force_N", jnum(impact_fn.mean)},
             {"impact_zone_tangential_force_N", jnum(impact_ft.mean)},
+            {"below_impact_zone_normal_force_N", jnum(below_fn.mean)},
             {"window_begin_s", window_begin.mean},
             {"cases_not_steady", not_steady},
             {"curved_speed_in_m_s", jnum(speed_in.mean)},
@@ -406,7 +408,7 @@ struct DesignSummary {
 DesignSummary summarise(const StudySpec& s, const std::string& name, const std::vector<const CaseRun*>& runs) {
   DesignSummary d;
   d.name = name;
-  std::vector<double> out, fn, ft, dr, hu, vi, vo, wb, ifn, ift;
+  std::vector<double> out, fn, ft, dr, hu, vi, vo, wb, ifn, ift, bfn;
   std::map<std::string, std::vector<double>> zr;
   for (const CaseRun* r : runs) {
     const ChuteCaseResult& x = r->result;
@@ -420,11 +422,16 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
     fn.push_back(x.mean_fn_n * x.scale_to_full);
     ft.push_back(x.mean_ft_n * x.scale_to_full);
     dr.push_back(x.max_depth_rate_m_s);
+    bool forces_recorded = false;  // per-zone forces exist from commit f0119b2 on
     for (const auto& z : x.zones)
       if (z.name == "impact" && z.normal_force_n > 0) {
+        forces_recorded = true;
         ifn.push_back(z.normal_force_n * x.scale_to_full);
         ift.push_back(z.tangential_force_n * x.scale_to_full);
       }
+    if (forces_recorded && s.scenario == Scenario::s4_impact)
+      for (const auto& z : x.zones)
+        if (z.name == "curved") bfn.push_back(z.normal_force_n * x.scale_to_full);
     for (const auto& z : x.zones) {
       const double v = s.scenario == Scenario::s3_loading ? z.archard_m3 : z.impact_mass_kg / s.op.steel_density;
       zr[z.name].push_back(x.window_s > 0 ? v / x.window_s * x.scale_to_full : 0.0);
@@ -438,6 +445,7 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
   d.holdup = stats(hu);
   d.impact_fn = stats(ifn);
   d.impact_ft = stats(ift);
+  d.below_fn = stats(bfn);
   d.window_begin = stats(wb);
   d.speed_in = stats(vi);  // empty: NaN (no curved zone)
   d.speed_out = stats(vo);
@@ -780,6 +788,33 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                               100 * (sums[0].impact_ft.mean / 17.0 - 1));
       else
         report += " (Thesis EDEM, impact area: 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N.)";
+      report += "\n";
+      // The stream runs on the hood's underside, held on by its centripetal
+      // pressure against the normal component of gravity: it stays on while
+      // v^2 >= g R2 cos(theta) (docs/studies.md, S4).
+      const double v_in = std::hypot(s.op.inlet_vx_m_s, s.op.inlet_vz_m_s);
+      const double theta = s.op.first_contact_deg * M_PI / 180;
+      const double beta = theta - std::atan2(-s.op.inlet_vz_m_s, s.op.inlet_vx_m_s);
+      const double r2 = s.smooth.params.chute.radius_m;
+      const double v_t = v_in * std::cos(beta);
+      const double v_crit = std::sqrt(9.81 * r2 * std::cos(theta));
+      const double margin = v_t * v_t / (v_crit * v_crit) - 1;
+      lj["stream_attachment"] = {{"speed_at_impact_m_s", v_in},      {"beta_deg", beta * 180 / M_PI},
+                                 {"speed_along_hood_max_m_s", v_t},  {"speed_to_stay_on_m_s", v_crit},
+                                 {"margin_v2", margin},              {"hood_radius_m", r2}};
+      report += fmt::format(
+          "\nStream on the hood: it arrives at {:.2f} m/s at β = {:.1f}° and keeps at most {:.2f} m/s along the "
+          "hood; the hood holds it (centripetal v²/R2 against g cos θ) while v ≥ {:.2f} m/s at the impact point "
+          "(θ = {:.1f}°, R2 = {:.2f} m): a margin of {:+.0f} % in v². A texture that takes more speed than that "
+          "makes the stream leave the hood, and the hood below the impact zone goes unworn.",
+          v_in, beta * 180 / M_PI, v_t, v_crit, s.op.first_contact_deg, r2, 100 * margin);
+      std::string below;
+      for (const auto& d : sums)
+        if (std::isfinite(d.below_fn.mean))
+          below += fmt::format("{}{} {:.3g} N", below.empty() ? "" : ", ", d.name, d.below_fn.mean);
+      if (!below.empty())
+        report += " Normal force on the hood below the impact zone (full width): " + below +
+                  " (near 0: the stream left the hood).";
       report += "\n";
     }
     report += "\n";

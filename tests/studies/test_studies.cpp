@@ -234,3 +234,28 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   EXPECT_THROW(study_jobs(-1, 2), InputError);
   fs::remove_all(base);
 }
+
+TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
+  // The S4 stream runs on the hood's underside: the report states how much
+  // speed the hood's curvature leaves (v_t^2 / (g R2 cos theta) - 1).
+  const std::string text =
+      "[study]\nname = \"s4short\"\nscenario = \"s4\"\nsmooth = \"designs/impact_smooth.toml\"\n"
+      "designs = [\"designs/erosive_g2.toml\"]\nwrite_vtk = false\nwrite_stl = false\n"
+      "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "s4short.toml");
+  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_s4_{}", ::getpid());
+  fs::remove_all(dir);
+  const nlohmann::json sum = run_study(s, dir, StudyOptions{false, true, 0});
+  const nlohmann::json& a = sum["levels"][0]["stream_attachment"];
+  const double v = std::hypot(4.92, 1.40), beta = 8.71 * M_PI / 180;
+  const double theta = std::atan2(1.40, 4.92) + beta;
+  const double expect = std::pow(v * std::cos(beta), 2) / (9.81 * 2.8 * std::cos(theta)) - 1;
+  EXPECT_NEAR(a["margin_v2"].get<double>(), expect, 1e-9);
+  EXPECT_NEAR(a["beta_deg"].get<double>(), 8.71, 1e-9);
+  EXPECT_GT(expect, 0.0);  // the smooth hood holds the thesis's stream, barely
+  EXPECT_LT(expect, 0.05);
+  std::ifstream md(dir / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("Stream on the hood"), std::string::npos);
+  fs::remove_all(dir);
+}
