@@ -25,6 +25,7 @@
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
 #include "dem/wear/analytic/chute_flow.hpp"
+#include "dem/wear/analytic/impact_chute.hpp"
 #include "optimize/evaluator.hpp"
 
 namespace bionicwear::studies {
@@ -789,16 +790,13 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       else
         report += " (Thesis EDEM, impact area: 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N.)";
       report += "\n";
-      // The stream runs on the hood's underside, held on by its centripetal
-      // pressure against the normal component of gravity: it stays on while
-      // v^2 >= g R2 cos(theta) (docs/studies.md, S4).
+      // Does the stream stay on the hood's underside (docs/studies.md, S4)?
       const double v_in = std::hypot(s.op.inlet_vx_m_s, s.op.inlet_vz_m_s);
       const double theta = s.op.first_contact_deg * M_PI / 180;
       const double beta = theta - std::atan2(-s.op.inlet_vz_m_s, s.op.inlet_vx_m_s);
       const double r2 = s.smooth.params.chute.radius_m;
-      const double v_t = v_in * std::cos(beta);
-      const double v_crit = std::sqrt(9.81 * r2 * std::cos(theta));
-      const double margin = v_t * v_t / (v_crit * v_crit) - 1;
+      const auto att = analytic::hood_attachment(v_in, beta, r2, theta);
+      const double v_t = att.speed_along_m_s, v_crit = att.speed_to_stay_m_s, margin = att.margin_v2;
       lj["stream_attachment"] = {{"speed_at_impact_m_s", v_in},      {"beta_deg", beta * 180 / M_PI},
                                  {"speed_along_hood_max_m_s", v_t},  {"speed_to_stay_on_m_s", v_crit},
                                  {"margin_v2", margin},              {"hood_radius_m", r2}};

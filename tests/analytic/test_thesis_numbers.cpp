@@ -165,6 +165,25 @@ TEST(ThesisNumbers, ImpactChuteReconstructionRoundTrip) {
   EXPECT_THROW(ana::impact_chute_trajectory(in), InputError);
 }
 
+TEST(ThesisNumbers, HoodAttachmentMargin) {
+  // The S4 stream on the hood's underside: it stays on while
+  // (v cos beta)^2 >= g R2 cos theta.  The thesis's factory speed leaves a
+  // margin of ~2 % in v^2 at the impact point (theta = 15.88 + 8.71 deg),
+  // the 6.28 m/s that Eq. 7.2 implies ~54 %.
+  const double beta = rad(8.71), theta = std::atan2(1.40, 4.92) + beta;
+  const auto slow = ana::hood_attachment(std::hypot(4.92, 1.40), beta, 2.8, theta);
+  EXPECT_NEAR(slow.speed_along_m_s, std::hypot(4.92, 1.40) * std::cos(beta), 1e-12);
+  EXPECT_NEAR(slow.speed_to_stay_m_s, 4.998, 1e-3);
+  EXPECT_NEAR(slow.margin_v2, 0.0236, 5e-4);
+  EXPECT_NEAR(ana::hood_attachment(6.28, beta, 2.8, theta).margin_v2, 0.543, 2e-3);
+  // Exactly at the speed to stay on, the margin is zero; slower, negative.
+  const double v0 = slow.speed_to_stay_m_s / std::cos(beta);
+  EXPECT_NEAR(ana::hood_attachment(v0, beta, 2.8, theta).margin_v2, 0.0, 1e-12);
+  EXPECT_LT(ana::hood_attachment(0.9 * v0, beta, 2.8, theta).margin_v2, 0.0);
+  EXPECT_THROW(ana::hood_attachment(5.0, beta, 2.8, rad(90.0)), InputError);
+  EXPECT_THROW(ana::hood_attachment(5.0, beta, 0.0, theta), InputError);
+}
+
 // ------------------------------------------------------------------ S2 / Eq. 5.20-5.23
 TEST(ThesisNumbers, SingleImpactForcesS2) {
   // Eq. 5.20 at the normal speed 1.5 m/s: t_c = 11.3 us -> F_n = 30.2 N (thesis 28.4 N

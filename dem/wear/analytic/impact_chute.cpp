@@ -35,4 +35,19 @@ ImpactChuteTrajectory impact_chute_trajectory(const ImpactChuteInputs& in) {
   return t;
 }
 
+HoodAttachment hood_attachment(double impact_speed_m_s, double beta_rad, double hood_radius_m, double theta_rad,
+                               double gravity_m_s2) {
+  check_positive_finite(impact_speed_m_s, "v");
+  check_positive_finite(hood_radius_m, "R2");
+  check_positive_finite(gravity_m_s2, "g");
+  require(beta_rad >= 0.0 && beta_rad <= kPi / 2.0, "beta_deg", rad2deg(beta_rad), "must lie in [0, 90]");
+  require(theta_rad >= 0.0 && theta_rad < kPi / 2.0, "theta_deg", rad2deg(theta_rad), "must lie in [0, 90)");
+  HoodAttachment a{};
+  a.speed_along_m_s = impact_speed_m_s * std::cos(beta_rad);
+  const double v2_stay = gravity_m_s2 * hood_radius_m * std::cos(theta_rad);
+  a.speed_to_stay_m_s = std::sqrt(v2_stay);
+  a.margin_v2 = a.speed_along_m_s * a.speed_along_m_s / v2_stay - 1.0;
+  return a;
+}
+
 }  // namespace bionicwear::analytic

@@ -39,4 +39,19 @@ struct ImpactChuteTrajectory {
 /// (v_py <= 0) or misses it (beta <= 0 or > 90 deg).
 ImpactChuteTrajectory impact_chute_trajectory(const ImpactChuteInputs& in);
 
+/// Whether the stream stays on the hood after impact.  It runs on the
+/// hood's concave underside, held on by its centripetal pressure against
+/// the normal component of gravity: it stays on while
+///   v^2 >= g R2 cos(theta)
+/// (theta: the hood tangent below horizontal).  After impact at speed v and
+/// angle beta it keeps at most v cos(beta) along the hood.
+struct HoodAttachment {
+  double speed_along_m_s;  ///< v cos(beta), the most the stream keeps along the hood
+  double speed_to_stay_m_s;  ///< sqrt(g R2 cos theta)
+  double margin_v2;        ///< (v cos beta)^2 / (g R2 cos theta) - 1; < 0: the stream leaves
+};
+/// `theta_rad` in [0, 90) deg, `beta_rad` in [0, 90] deg, speed and radius > 0.
+HoodAttachment hood_attachment(double impact_speed_m_s, double beta_rad, double hood_radius_m, double theta_rad,
+                               double gravity_m_s2 = 9.81);
+
 }  // namespace bionicwear::analytic
