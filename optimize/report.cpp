@@ -194,14 +194,6 @@ const CandidateResult* start_candidate(const Study& s, const RunResult& r) {
   return nullptr;
 }
 
-/// Standard error of a candidate's mean: its sample spread over replicates,
-/// or the run's noise estimate for a single replicate.
-double mean_se(const RunResult& r, const CandidateResult& c) {
-  if (c.n_ok <= 0) return NAN;
-  const double sd = c.n_ok >= 2 ? c.std : std::max(c.std, r.sigma);
-  return sd / std::sqrt(static_cast<double>(c.n_ok));
-}
-
 }  // namespace
 
 void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
@@ -263,7 +255,7 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   double vs_start_pct = NAN, vs_start_se = NAN;
   if (start && best) {
     vs_start_pct = 100.0 * (start->mean - best->mean) / start->mean;
-    vs_start_se = std::hypot(mean_se(res, *start), mean_se(res, *best));
+    vs_start_se = std::hypot(mean_standard_error(res, *start), mean_standard_error(res, *best));
     j["start"] = candidate_json(res, *start);
     j["best_vs_start_pct"] = jnum(vs_start_pct);
     j["best_vs_start_difference_se"] = jnum(vs_start_se);

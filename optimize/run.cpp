@@ -127,9 +127,7 @@ class Driver {
   /// file shows how far a long run is.
   void log_record(const Record& r, bool cached) const {
     if (!opt_.log) return;
-    std::string xs;
-    for (const auto& [n, v] : r.task.c.x) xs += fmt::format("{}{}={:.6g}", xs.empty() ? "" : " ", n, v);
-    const std::string what = r.task.baseline ? "smooth baseline" : xs;
+    const std::string what = r.task.baseline ? "smooth baseline" : point_text(r.task.c.x);
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\r\x1b[K");  // over the progress line
     if (!r.eval.ok)
       fmt::print(stderr, "[{} evaluated] {} seed {}: FAILED: {}\n", farm_.stats().evaluated, what, r.task.seed,
@@ -609,11 +607,9 @@ class Driver {
     }
     res_.best = feas.front();
     const auto& b = res_.candidates[static_cast<std::size_t>(res_.best)];
-    const double sb = res_.sigma > 0 ? res_.sigma : b.std;
     for (int i : feas) {
       const auto& c = res_.candidates[static_cast<std::size_t>(i)];
-      const double sc = res_.sigma > 0 ? res_.sigma : c.std;
-      const double se = std::sqrt(sb * sb / std::max(b.n_ok, 1) + sc * sc / std::max(c.n_ok, 1));
+      const double se = std::hypot(mean_standard_error(res_, b), mean_standard_error(res_, c));
       if (c.mean - b.mean <= s_.noise.k_sigma * se) res_.indistinguishable.push_back(i);
     }
   }
@@ -642,6 +638,17 @@ class Driver {
 };
 
 }  // namespace
+
+std::string point_text(const std::map<std::string, double>& x) {
+  std::string t;
+  for (const auto& [n, v] : x) t += fmt::format("{}{}={:.6g}", t.empty() ? "" : " ", n, v);
+  return t;
+}
+
+double mean_standard_error(const RunResult& r, const CandidateResult& c) {
+  const double sd = r.sigma > 0 ? r.sigma : c.std;
+  return sd / std::sqrt(static_cast<double>(std::max(c.n_ok, 1)));
+}
 
 RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi) {
   RunResult res;

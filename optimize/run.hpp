@@ -79,6 +79,14 @@ struct RunResult {
   bool is_worker = false;           ///< this rank only served evaluations
 };
 
+/// "a0=3 b0=2" (names in order, 6 significant digits), for logs and summaries.
+std::string point_text(const std::map<std::string, double>& x);
+
+/// Standard error of a candidate's mean, as the run judges differences: the
+/// run's noise sigma when it has one (given or estimated), else the
+/// candidate's own spread, over sqrt(replicates).
+double mean_standard_error(const RunResult& r, const CandidateResult& c);
+
 /// Runs `s` (s.command) with this process's MPI session.  Writes the
 /// output files into opt.out_dir on rank 0.
 RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi);

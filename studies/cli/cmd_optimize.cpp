@@ -54,9 +54,8 @@ void run_study_command(const std::string& command, const OptimizeArgs& a) {
              r.stop_reason, r.stats.evaluated, r.stats.cache_hits, r.stats.failures, r.ranks, r.wall_s);
   if (r.best >= 0) {
     const auto& b = r.candidates[static_cast<std::size_t>(r.best)];
-    std::string xs;
-    for (const auto& [n, v] : b.x) xs += fmt::format("{}{}={:.6g}", xs.empty() ? "" : " ", n, v);
-    fmt::print("best: {}  objective {:.6g} +- {:.3g}  throughput ratio {:.4f}\n", xs, b.mean, b.std, b.throughput_ratio);
+    fmt::print("best: {}  objective {:.6g} +- {:.3g}  throughput ratio {:.4f}\n", opt::point_text(b.x), b.mean, b.std,
+               b.throughput_ratio);
   } else {
     fmt::print("best: none feasible\n");
   }
