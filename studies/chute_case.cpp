@@ -14,6 +14,7 @@
 #include "dem/core/system.hpp"
 #include "dem/walls/wall.hpp"
 #include "dem/wear/analytic/contact_models.hpp"
+#include "dem/wear/analytic/impact_chute.hpp"
 #include "design/util/error.hpp"
 #include "mesher/mesher.hpp"
 #include "optimize/evaluator.hpp"
@@ -48,15 +49,26 @@ OperatingPoint s3_operating_point() { return OperatingPoint{}; }
 OperatingPoint s4_operating_point() {
   OperatingPoint op;
   op.scenario = Scenario::s4_impact;
-  op.inlet_vx_m_s = 4.92;
-  op.inlet_vz_m_s = -1.40;
+  // Direction: the thesis's factory velocity (4.92, 1.40) m/s read downwards,
+  // 15.88 deg below horizontal, which gives beta = 8.71 deg on the hood.
+  // Speed: the stream's speed at the hood, 6.28 m/s, from the head-pulley
+  // trajectory (Eq. 2.49-2.52, reconstructed in analytic::ImpactChuteInputs)
+  // that also gives the thesis's 37 N (Eq. 7.2).  |(4.92, 1.40)| = 5.12 m/s
+  // read as the speed at the hood gives 20 N in our DEM (EDEM: 30 N) and a
+  // stream with only 2 % speed margin to stay on the hood's underside; at
+  // 6.28 m/s our smooth hood gives the thesis's EDEM 30 / 14 N (docs/studies.md
+  // "S4 reading").
+  const double speed = analytic::impact_chute_trajectory(analytic::ImpactChuteInputs{}).impact_speed_m_s;
+  const double dir = std::hypot(4.92, 1.40);
+  op.inlet_vx_m_s = 4.92 * speed / dir;
+  op.inlet_vz_m_s = -1.40 * speed / dir;
   // beta = 8.71 deg between the stream (15.88 deg below horizontal) and the
   // hood tangent => tangent 24.59 deg below horizontal at impact.
   op.first_contact_deg = std::atan2(1.40, 4.92) * 180.0 / M_PI + 8.71;
   op.factory_height_m = 0.1;
-  // 45 mm across the stream: 100 t/h through the 0.1 m hood at 5.1 m/s
-  // needs a 25 % solid stream; at 30 mm (37 %) random insertion could not
-  // place the feed (it delivered 80 %).
+  // 45 mm across the stream: 100 t/h through the 0.1 m hood at 6.3 m/s is a
+  // 20 % solid stream (at 5.1 m/s and 30 mm, 37 %, random insertion could
+  // not place the feed: it delivered 80 %).
   op.factory_depth_m = 0.045;
   return op;
 }
@@ -92,8 +104,10 @@ FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m) {
       break;
   }
   // Steady window length: the thesis's windows (0.8 s S3, 0.6 s S4) at
-  // thesis fidelity, half of them at `fast`.
-  fs.window_length_s = f == Fidelity::fast ? (s3 ? 0.4 : 0.3) : (s3 ? 0.8 : 0.6);
+  // thesis fidelity; at `fast` half of S3's and a quarter of S4's (0.15 s:
+  // the seed-to-seed spread of group 2's wear is ~3 % there, docs/optimize.md,
+  // and an S4 fast case takes ~9 min on one core here).
+  fs.window_length_s = f == Fidelity::fast ? (s3 ? 0.4 : 0.15) : (s3 ? 0.8 : 0.6);
   return fs;
 }
 

@@ -12,11 +12,12 @@
 //    across the chute (or slice) width; it slides along the arc of R1 and
 //    leaves along the straight outlet.  Wear = Archard sliding wear (Eq.
 //    5.7) with alpha = 3.0e-13 m^2/N.
-//  * S4 impact hood (erosive): the stream comes at (4.92, -1.40) m/s, i.e.
+//  * S4 impact hood (erosive): the stream comes along (4.92, -1.40), i.e.
 //    15.9 deg below horizontal — the reading of the thesis's (4.92, 1.40)
 //    that puts the impact on the concave face of the hood at beta = 8.71
 //    deg (tangent 24.6 deg below horizontal), inside the default impact
-//    zone.  The factory box sits 0.1 m before the impact point along the
+//    zone — at 6.28 m/s, the speed of the head-pulley trajectory (Eq.
+//    2.49) that gives the thesis's 37 N (Eq. 7.2); docs/studies.md.  The factory box sits 0.1 m before the impact point along the
 //    stream.  Wear = E_c/eps_c + E_d/eps_d (Eq. 5.18-5.19) as a mass.
 //
 // Fidelity: `full` = thesis scale (whole chute width with side walls, thesis
@@ -55,7 +56,7 @@ struct OperatingPoint {
   Scenario scenario = Scenario::s3_loading;
   double feed_kg_s = 27.78;                 ///< whole chute (100 t/h)
   double inlet_vx_m_s = 0.2;                ///< along +x (flow)
-  double inlet_vz_m_s = -5.33;              ///< vertical (S4: -1.40)
+  double inlet_vz_m_s = -5.33;              ///< vertical (S4: -1.72)
   double first_contact_deg = 28.36;         ///< S3: tangent angle from vertical; S4: hood tangent below horizontal
   double factory_height_m = 0.1;            ///< factory box extent along the stream
   double factory_depth_m = 0.04;            ///< factory box extent across the stream (in the x-z plane)

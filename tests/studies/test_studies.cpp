@@ -47,7 +47,7 @@ const char* kHead =
 
 TEST(StudyFile, ShippedStudiesParse) {
   for (const char* f : {"default.toml", "s3_base.toml", "s4_base.toml", "s3_sensitivity.toml", "s4_sensitivity.toml",
-                        "s3_sensitivity_b0.toml", "validation_s3.toml", "s4_inlet_6p28.toml"}) {
+                        "s3_sensitivity_b0.toml", "validation_s3.toml", "s4_inlet_5p12.toml"}) {
     SCOPED_TRACE(f);
     const StudySpec s = load_study(kStudies / f);
     EXPECT_FALSE(s.designs.empty());
@@ -154,6 +154,7 @@ TEST(StudyFile, S4ReadingGivesTheThesisImpactAngle) {
   const design::Design d = design::load_design(kStudies / "designs" / "impact_smooth.toml");
   const design::Frame f = d.surface.centreline(d.surface.s_at_angle(op.first_contact_deg));
   const double vx = op.inlet_vx_m_s, vz = op.inlet_vz_m_s, v = std::hypot(vx, vz);
+  EXPECT_NEAR(v, 6.28, 0.01);  // the speed at the hood that gives 37 N (Eq. 2.49, 7.2)
   const double cos_b = (vx * f.t[0] + vz * f.t[2]) / v;
   EXPECT_NEAR(std::acos(cos_b) * 180 / M_PI, 8.71, 0.01);
   EXPECT_LT(vx * f.n[0] + vz * f.n[2], 0.0);  // approaching the face (n faces the particles)
@@ -247,13 +248,14 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   fs::remove_all(dir);
   const nlohmann::json sum = run_study(s, dir, StudyOptions{false, true, 0});
   const nlohmann::json& a = sum["levels"][0]["stream_attachment"];
-  const double v = std::hypot(4.92, 1.40), beta = 8.71 * M_PI / 180;
+  // The default S4 stream arrives at 6.28 m/s along (4.92, -1.40).
+  const double v = 6.28, beta = 8.71 * M_PI / 180;
   const double theta = std::atan2(1.40, 4.92) + beta;
   const double expect = std::pow(v * std::cos(beta), 2) / (9.81 * 2.8 * std::cos(theta)) - 1;
-  EXPECT_NEAR(a["margin_v2"].get<double>(), expect, 1e-9);
+  EXPECT_NEAR(a["margin_v2"].get<double>(), expect, 2e-3);
   EXPECT_NEAR(a["beta_deg"].get<double>(), 8.71, 1e-9);
-  EXPECT_GT(expect, 0.0);  // the smooth hood holds the thesis's stream, barely
-  EXPECT_LT(expect, 0.05);
+  EXPECT_GT(expect, 0.5);  // the hood holds the stream with a margin (5.12 m/s: 2 %)
+  EXPECT_LT(expect, 0.6);
   std::ifstream md(dir / "report.md");
   const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(report.find("Stream on the hood"), std::string::npos);
