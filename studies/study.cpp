@@ -25,6 +25,7 @@
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
 #include "dem/wear/analytic/chute_flow.hpp"
+#include "dem/wear/analytic/contact_models.hpp"
 #include "dem/wear/analytic/impact_chute.hpp"
 #include "optimize/evaluator.hpp"
 
@@ -346,7 +347,7 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
   if (show_bar)
     bar.emplace(fmt::format("[{}/{}] {} {} seed {}", index, total, d.name, to_string(level), seed), f.sim_time_s,
                 opts.progress);
-  else if (!opts.quiet)
+  if (!opts.quiet && !(bar && bar->enabled()))  // a log file, or cases side by side
     fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
   cr.result = run_chute_case(d.params, s.op, f, seed, [&](double t, double, size_t n) {
     if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
@@ -777,24 +778,33 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
       report += "\n";
       lj["zone2_vs_roberts"] = rj;
     } else {
-      report += fmt::format("\nMean wall forces (full width), smooth, whole hood: normal {:.1f} N, tangential "
-                            "{:.1f} N.",
-                            sums[0].fn.mean, sums[0].ft.mean);
-      if (std::isfinite(sums[0].impact_fn.mean))
-        report += fmt::format(" On the impact zone: normal {} N ({:+.0f} % against the impulse-momentum 37 N of "
-                              "Eq. 7.2), tangential {} N ({:+.0f} % against 17 N); thesis EDEM 30 N / 14 N.",
-                              pm(sums[0].impact_fn.mean, sums[0].impact_fn.se, "{:.1f}"),
-                              100 * (sums[0].impact_fn.mean / 37.0 - 1),
-                              pm(sums[0].impact_ft.mean, sums[0].impact_ft.se, "{:.1f}"),
-                              100 * (sums[0].impact_ft.mean / 17.0 - 1));
-      else
-        report += " (Thesis EDEM, impact area: 30 N / 14 N; impulse-momentum Eq. 7.2–7.3: 37 N / 17 N.)";
-      report += "\n";
-      // Does the stream stay on the hood's underside (docs/studies.md, S4)?
+      // The study's own stream (speed, angle at first contact, feed) in the
+      // impulse-momentum Eq. 7.2-7.3 with the ore-steel e and mu: the
+      // thesis's 37 N / 17 N for the default S4 stream.
       const double v_in = std::hypot(s.op.inlet_vx_m_s, s.op.inlet_vz_m_s);
       const double theta = s.op.first_contact_deg * M_PI / 180;
       const double beta = theta - std::atan2(-s.op.inlet_vz_m_s, s.op.inlet_vx_m_s);
       const double r2 = s.smooth.params.chute.radius_m;
+      const auto eq72 = analytic::stream_impact_forces(s.op.feed_kg_s, v_in, beta, s.op.e_pw, s.op.mu_pw);
+      lj["impulse_momentum_forces"] = {{"normal_N", eq72.normal_force_n}, {"tangential_N", eq72.tangential_force_n}};
+      report += fmt::format("\nMean wall forces (full width), smooth, whole hood: normal {:.1f} N, tangential "
+                            "{:.1f} N.",
+                            sums[0].fn.mean, sums[0].ft.mean);
+      if (std::isfinite(sums[0].impact_fn.mean))
+        report += fmt::format(" On the impact zone: normal {} N ({:+.0f} % against the impulse-momentum {:.1f} N "
+                              "of Eq. 7.2 for this stream), tangential {} N ({:+.0f} % against {:.1f} N, Eq. 7.3); "
+                              "thesis: EDEM 30 N / 14 N, Eq. 7.2-7.3 37 N / 17 N.",
+                              pm(sums[0].impact_fn.mean, sums[0].impact_fn.se, "{:.1f}"),
+                              100 * (sums[0].impact_fn.mean / eq72.normal_force_n - 1), eq72.normal_force_n,
+                              pm(sums[0].impact_ft.mean, sums[0].impact_ft.se, "{:.1f}"),
+                              100 * (sums[0].impact_ft.mean / eq72.tangential_force_n - 1),
+                              eq72.tangential_force_n);
+      else
+        report += fmt::format(" (Impulse-momentum Eq. 7.2-7.3 for this stream: {:.1f} N / {:.1f} N; thesis: EDEM "
+                              "30 N / 14 N on the impact area, Eq. 7.2-7.3 37 N / 17 N.)",
+                              eq72.normal_force_n, eq72.tangential_force_n);
+      report += "\n";
+      // Does the stream stay on the hood's underside (docs/studies.md, S4)?
       const auto att = analytic::hood_attachment(v_in, beta, r2, theta);
       const double v_t = att.speed_along_m_s, v_crit = att.speed_to_stay_m_s, margin = att.margin_v2;
       lj["stream_attachment"] = {{"speed_at_impact_m_s", v_in},      {"beta_deg", beta * 180 / M_PI},

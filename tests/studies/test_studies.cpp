@@ -188,6 +188,83 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   EXPECT_EQ(r.seed, 7u);
 }
 
+TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
+  // Issue 5 acceptance on a small variant: the smooth hood's window-mean
+  // force on the impact zone against Eq. 7.2-7.3 for the thesis's stream
+  // (37 N / 17 N at 6.28 m/s, beta 8.71 deg, e 0.4, mu 0.46; the thesis's
+  // EDEM gave 30 N / 14 N).  A 7 mm slice over 0.06-0.14 s: the stream
+  // reaches the hood after ~16 ms and the impact zone carries its steady
+  // load from ~50 ms on (the 0.15 s study window gives 29.6 / 13.9 N).
+  design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
+  FidelitySettings f = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
+  f.slice_width_m = 0.007;  // one f0 period
+  f.sim_time_s = 0.14;
+  f.window_begin_s = 0.06;
+  f.window_end_s = 0.14;
+  f.steady_auto = false;
+  const OperatingPoint op = s4_operating_point();
+  const ChuteCaseResult r = run_chute_case(p, op, f, 1);
+  EXPECT_EQ(r.feed_shortfalls, 0);
+  double fn = -1, ft = -1;
+  for (const auto& z : r.zones)
+    if (z.name == "impact") {
+      fn = z.normal_force_n * r.scale_to_full;
+      ft = z.tangential_force_n * r.scale_to_full;
+    }
+  EXPECT_NEAR(fn, 37.0, 0.25 * 37.0) << "impact-zone normal force (full width)";
+  EXPECT_NEAR(ft, 17.0, 0.25 * 17.0) << "impact-zone tangential force (full width)";
+  std::printf("S4 smooth impact zone, 7 mm slice, 0.06-0.14 s: %.1f N normal, %.1f N tangential\n", fn, ft);
+}
+
+namespace {
+/// Bionic-minus-smooth wear over two seeds each (common random numbers):
+/// the paired differences and the larger within-design seed spread.
+struct PairedWear {
+  double smooth_mean = 0, bionic_mean = 0, spread = 0;
+  bool each_seed_lower = true;
+};
+PairedWear paired_wear(const std::string& smooth, const std::string& bionic, const OperatingPoint& op,
+                       const FidelitySettings& f, bool abrasive) {
+  const design::DesignParams ps = design::load_design_params(kStudies / "designs" / smooth);
+  const design::DesignParams pb = design::load_design_params(kStudies / "designs" / bionic);
+  PairedWear w;
+  double s[2], b[2];
+  for (int k = 0; k < 2; ++k) {
+    const ChuteCaseResult rs = run_chute_case(ps, op, f, k + 1);
+    const ChuteCaseResult rb = run_chute_case(pb, op, f, k + 1);
+    s[k] = abrasive ? rs.archard_m3 : rs.impact_mass_kg;
+    b[k] = abrasive ? rb.archard_m3 : rb.impact_mass_kg;
+    w.each_seed_lower = w.each_seed_lower && b[k] < s[k];
+  }
+  w.smooth_mean = (s[0] + s[1]) / 2;
+  w.bionic_mean = (b[0] + b[1]) / 2;
+  w.spread = std::max(std::abs(s[0] - s[1]), std::abs(b[0] - b[1]));
+  return w;
+}
+}  // namespace
+
+TEST(ChuteCase, BionicGroup2WearsLessThanSmoothBeyondTheSeedSpread) {
+  // Issue 5 acceptance on small variants (the impact zone and the start of
+  // the sliding stream, two seeds each): group 2 wears less than smooth by
+  // more than twice the seed-to-seed spread, in S3 and S4.
+  FidelitySettings f3 = short_s3(0.05, 0.10);
+  const PairedWear s3 = paired_wear("loading_smooth.toml", "abrasive_g2.toml", s3_operating_point(), f3, true);
+  EXPECT_TRUE(s3.each_seed_lower);
+  EXPECT_GT(s3.smooth_mean - s3.bionic_mean, 2 * s3.spread) << s3.smooth_mean << " vs " << s3.bionic_mean;
+  FidelitySettings f4 = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
+  f4.slice_width_m = 0.007;  // one f0 period
+  f4.sim_time_s = 0.10;
+  f4.window_begin_s = 0.05;
+  f4.window_end_s = 0.10;
+  f4.steady_auto = false;
+  const PairedWear s4 = paired_wear("impact_smooth.toml", "erosive_g2.toml", s4_operating_point(), f4, false);
+  EXPECT_TRUE(s4.each_seed_lower);
+  EXPECT_GT(s4.smooth_mean - s4.bionic_mean, 2 * s4.spread) << s4.smooth_mean << " vs " << s4.bionic_mean;
+  std::printf("short S3: group 2 %.1f %% less (spread %.1f %%); short S4: %.1f %% less (spread %.1f %%)\n",
+              100 * (1 - s3.bionic_mean / s3.smooth_mean), 100 * s3.spread / s3.smooth_mean,
+              100 * (1 - s4.bionic_mean / s4.smooth_mean), 100 * s4.spread / s4.smooth_mean);
+}
+
 TEST(ChuteCase, SameSeedSameResult) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "abrasive_g2.toml");
   const FidelitySettings f = short_s3(0.02, 0.05);
@@ -256,6 +333,10 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   EXPECT_NEAR(a["beta_deg"].get<double>(), 8.71, 1e-9);
   EXPECT_GT(expect, 0.5);  // the hood holds the stream with a margin (5.12 m/s: 2 %)
   EXPECT_LT(expect, 0.6);
+  // Eq. 7.2-7.3 for the study's own stream: the thesis's 37 N / 17 N.
+  const nlohmann::json& im = sum["levels"][0]["impulse_momentum_forces"];
+  EXPECT_NEAR(im["normal_N"].get<double>(), 37.0, 0.3);
+  EXPECT_NEAR(im["tangential_N"].get<double>(), 17.0, 0.2);
   std::ifstream md(dir / "report.md");
   const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(report.find("Stream on the hood"), std::string::npos);
