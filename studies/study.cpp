@@ -469,6 +469,72 @@ Stats paired_ratio(const std::vector<double>& a, const std::vector<double>& b) {
   return stats(r);
 }
 
+/// One-factor sensitivity inside a compare study (thesis Figs. 6.12-6.15,
+/// 7.12-7.22): the bionic designs after the first that differ from it in
+/// exactly one texture parameter a0-j0 are grouped by that parameter; each
+/// group with the first design gives a wear-vs-parameter table and plot.
+/// `sums[0]` is the smooth design, `sums[k]` belongs to `designs[k]`.
+std::string one_factor_section(const fs::path& out, const std::string& study, Fidelity level,
+                               const std::vector<const StudyDesign*>& designs, const std::vector<DesignSummary>& sums,
+                               nlohmann::json& lj, std::vector<std::string>& warnings) {
+  if (designs.size() < 3) return "";
+  static const std::vector<std::string> names = {"a0", "b0", "c0", "d0", "e0", "f0", "g0", "h0", "i0", "j0"};
+  const design::DesignParams& base = designs[1]->params;
+  std::map<std::string, std::vector<size_t>> groups;
+  for (size_t k = 2; k < designs.size(); ++k) {
+    std::vector<std::string> diff;
+    for (const auto& n : names)
+      if (design::get_parameter(designs[k]->params, n) != design::get_parameter(base, n)) diff.push_back(n);
+    if (diff.size() == 1) groups[diff[0]].push_back(k);
+  }
+  if (groups.empty()) return "";
+  std::string md = fmt::format(
+      "\nOne factor at a time around `{}` (thesis Figs. 6.12-6.15 / 7.12-7.22), reduction against the smooth "
+      "design, paired by seed:\n\n| parameter | value (mm) | design | wear (m³) | reduction % | thesis % |\n"
+      "|---|---|---|---|---|---|\n",
+      sums[1].name);
+  nlohmann::json jf = nlohmann::json::object();
+  std::string gp;
+  const std::string tag = to_string(level);
+  for (auto& [par, members] : groups) {
+    std::vector<size_t> ks = members;
+    ks.push_back(1);
+    std::sort(ks.begin(), ks.end(), [&](size_t a, size_t b) {
+      return design::get_parameter(designs[a]->params, par) < design::get_parameter(designs[b]->params, par);
+    });
+    std::string dat = fmt::format("# {} wear_m3 se smooth_m3 reduction_percent\n", par);
+    nlohmann::json pts = nlohmann::json::array();
+    for (size_t k : ks) {
+      const double x = design::get_parameter(designs[k]->params, par);
+      const Stats red = paired_reduction(sums[0], sums[k]);
+      const auto th = thesis_reduction_percent(sums[k].name);
+      md += fmt::format("| {} | {:g} | {} | {} | {} | {} |\n", par, x, sums[k].name,
+                        pm(sums[k].wear.mean, sums[k].wear.se), pm(red.mean, red.se, "{:.1f}"),
+                        th ? fmt::format("{:.0f}", *th) : "–");
+      dat += fmt::format("{} {} {} {} {}\n", x, sums[k].wear.mean, std::isfinite(sums[k].wear.se) ? sums[k].wear.se : 0.0,
+                         sums[0].wear.mean, red.mean);
+      pts.push_back({{"value_mm", x}, {"design", sums[k].name}, {"wear_volume_m3", jnum(sums[k].wear.mean)},
+                     {"reduction_percent", jnum(red.mean)}, {"reduction_se_percent", jnum(red.se)}});
+    }
+    jf[par] = pts;
+    const std::string dname = fmt::format("wear_vs_{}_{}.dat", par, tag);
+    write_file_atomic(out / dname, dat);
+    for (const char* ext : {"png", "svg"})
+      gp += fmt::format(
+          "set terminal {} size 900,600 noenhanced\nset datafile separator whitespace\nset output 'wear_vs_{}_{}.{}'\n"
+          "set grid\nset xlabel '{} (mm)'\nset ylabel 'wear volume over the window (m^3, full width)'\n"
+          "set title '{}: wear vs {} (others as {})'\nset yrange [0:*]\n"
+          "plot '{}' using 1:2:3 with yerrorlines lw 2 pt 7 title 'bionic', '{}' using 1:4 with lines dt 2 lw 2 "
+          "title 'smooth'\nset yrange [*:*]\n",
+          std::string(ext) == "png" ? "pngcairo" : "svg", par, tag, ext, par, study, par, sums[1].name, dname, dname);
+  }
+  lj["one_factor"] = jf;
+  std::string warn;
+  if (!run_gnuplot_script(out, fmt::format("one_factor_{}.gp", tag), gp, &warn)) warnings.push_back(warn);
+  md += fmt::format("\nPlots: `wear_vs_<parameter>_{}.png` / `.svg`.\n", tag);
+  return md;
+}
+
 void write_plots(const StudySpec& s, const fs::path& out, const std::vector<CaseRun>& runs,
                  const std::vector<DesignSummary>& sums, std::vector<std::string>& warnings) {
   const bool s3 = s.scenario == Scenario::s3_loading;
@@ -696,6 +762,22 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                             sums[i].depth_rate.mean * 1e6 * 3600, life(sums[i]));
     }
     lj["cases"] = cases;
+    if (s.scenario == Scenario::s4_impact && !s.lambdas.empty() && !cases.empty()) {
+      // Lambda = eps_c/eps_d with eps_d fixed (thesis group 2: 25 % ... 14 % for 1/4 ... 1).
+      report += "\nReduction for Λ = ε_c/ε_d (ε_d fixed; thesis, group 2: 25 % at 1/4, 22 % at 0.46, 14 % at 1):\n\n"
+                "| design |";
+      for (double L : s.lambdas) report += fmt::format(" Λ = {:g} |", L);
+      report += "\n|---|";
+      for (size_t k = 0; k < s.lambdas.size(); ++k) report += "---|";
+      report += "\n";
+      for (const auto& c : cases) {
+        report += fmt::format("| {} |", c["name"].get<std::string>());
+        for (const auto& l : c["lambda_sweep"])
+          report += fmt::format(" {} |", pm(jget(l["reduction_percent"]), jget(l["se"]), "{:.1f}"));
+        report += "\n";
+      }
+    }
+    report += one_factor_section(out, s.name, level, designs, sums, lj, warnings);
     if (!cases.empty()) {
       lj["bionic"] = cases[0];
       lj["reduction_percent"] = cases[0]["reduction_percent"];
@@ -822,7 +904,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
           below += fmt::format("{}{} {:.3g} N", below.empty() ? "" : ", ", d.name, d.below_fn.mean);
       if (!below.empty())
         report += " Normal force on the hood below the impact zone (full width): " + below +
-                  " (near 0: the stream left the hood).";
+                  " (near 0 means the stream left the hood).";
       report += "\n";
     }
     report += "\n";

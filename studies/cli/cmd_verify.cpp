@@ -2,6 +2,7 @@
 // ch. 5; SPEC S1, S2) and the Hertz head-on rebound, thesis vs ours vs
 // analytic.
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -13,7 +14,10 @@
 #include "dem/cases/verify.hpp"
 #include "design/util/error.hpp"
 #include "design/util/params.hpp"
+#include "design/util/atomic_file.hpp"
+#include "design/util/metadata.hpp"
 #include "studies/cli/commands.hpp"
+#include "studies/single_particle.hpp"
 
 namespace bionicwear::cli {
 namespace {
@@ -22,7 +26,45 @@ struct VerifyOptions {
   std::string which;
   std::vector<std::string> sets;
   bool json = false;
+  std::string sensitivity;
+  std::string out;
 };
+
+/// `verify --sensitivity s1|s2|all -o DIR`: the thesis's single-particle
+/// sensitivity tables (studies/single_particle.hpp).
+void run_sensitivity(const VerifyOptions& o) {
+  if (o.out.empty()) throw InputError("verify --sensitivity: -o DIR is required (where the tables and plots go)");
+  const std::filesystem::path dir = o.out;
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> scenarios = o.sensitivity == "all" ? std::vector<std::string>{"s1", "s2"}
+                                                              : std::vector<std::string>{o.sensitivity};
+  nlohmann::json summary = {{"metadata", run_metadata()}, {"model_version", model_version()}};
+  std::string md = "# Single-particle sensitivity studies (thesis ch. 5)\n\n";
+  std::vector<std::string> warnings;
+  for (const auto& sc : scenarios) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const studies::SensitivityStudy st = studies::run_single_particle_sensitivity(sc);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print(stderr, "{}: {} DEM runs in {:.1f} s\n", sc, st.points.size(), secs);
+    md += studies::write_single_particle_sensitivity(st, dir, warnings);
+    nlohmann::json pts = nlohmann::json::array();
+    for (const auto& p : st.points)
+      pts.push_back({{"key", p.key}, {"value", p.value}, {"ok", p.ok}, {"error", p.error}, {"result", p.result}});
+    nlohmann::json fs = nlohmann::json::array();
+    for (const auto& f : st.factors)
+      fs.push_back({{"key", f.key}, {"label", f.label}, {"unit", f.unit}, {"to_si", f.to_si}, {"values", f.values},
+                    {"thesis", f.thesis}, {"figure", f.figure}});
+    summary[sc] = {{"factors", fs}, {"points", pts}, {"reference", st.reference}, {"run_time_s", secs}};
+  }
+  for (const auto& w : warnings) {
+    fmt::print(stderr, "warning: {}\n", w);
+    md += "Warning: " + w + "\n\n";
+  }
+  summary["warnings"] = warnings;
+  write_file_atomic(dir / "summary.json", summary.dump(2) + "\n");
+  write_file_atomic(dir / "report.md", md);
+  fmt::print("sensitivity tables: {}\n", (dir / "report.md").string());
+}
 
 nlohmann::json pin_on_disk(const std::map<std::string, std::string>& kv, bool print) {
   dem::CaseParams p = dem::pin_on_disk_defaults();
@@ -126,7 +168,15 @@ void add_verify_command(CLI::App& app) {
                   "override key=value: radius_m density_kg_m3 shear_modulus_Pa poisson velocity_m_s angle_deg "
                   "force_N restitution friction dt_s mesh_size_m");
   sub->add_flag("--json", opt->json, "one JSON object per case, one per line");
+  sub->add_option("--sensitivity", opt->sensitivity,
+                  "s1 | s2 | all: the thesis's one-factor sensitivity tables (Tables 5.10-5.13) with plots, to -o DIR")
+      ->check(CLI::IsMember({"s1", "s2", "all"}));
+  sub->add_option("-o,--out", opt->out, "output folder for --sensitivity");
   sub->callback([opt] {
+    if (!opt->sensitivity.empty()) {
+      run_sensitivity(*opt);
+      return;
+    }
     const auto kv = parse_key_values(opt->sets);
     std::vector<std::string> cases;
     if (opt->which.empty()) cases = {"pin-on-disk", "impact", "hertz-rebound"};

@@ -313,6 +313,32 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   fs::remove_all(base);
 }
 
+TEST(Study, OneFactorSectionGroupsDesignsByTheParameterTheyChange) {
+  // A compare study with group 2 and two one-factor variants (a0 = 2, b0 = 3)
+  // gets a wear-vs-parameter table per parameter, with group 2 in each.
+  const std::string text =
+      "[study]\nname = \"of\"\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\n"
+      "designs = [\"designs/abrasive_g2.toml\", \"designs/abrasive_a0_g1.toml\", \"designs/abrasive_b0_g4.toml\"]\n"
+      "write_vtk = false\nwrite_stl = false\n[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "of.toml");
+  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_of_{}", ::getpid());
+  fs::remove_all(dir);
+  const nlohmann::json sum = run_study(s, dir, StudyOptions{false, true, 0});
+  const nlohmann::json& of = sum["levels"][0]["one_factor"];
+  ASSERT_TRUE(of.contains("a0"));
+  ASSERT_TRUE(of.contains("b0"));
+  EXPECT_EQ(of.size(), 2u);
+  ASSERT_EQ(of["a0"].size(), 2u);  // a0 = 2 and group 2's a0 = 3, in order
+  EXPECT_EQ(of["a0"][0]["value_mm"].get<double>(), 2.0);
+  EXPECT_EQ(of["a0"][1]["design"].get<std::string>(), "abrasive_g2");
+  EXPECT_EQ(of["b0"][1]["value_mm"].get<double>(), 3.0);
+  EXPECT_TRUE(fs::exists(dir / "wear_vs_a0_fast.dat"));
+  std::ifstream md(dir / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("| a0 | 2 | abrasive_a0_g1 |"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   // The S4 stream runs on the hood's underside: the report states how much
   // speed the hood's curvature leaves (v_t^2 / (g R2 cos theta) - 1).
