@@ -274,6 +274,11 @@ void System::rebuild(bool reorder) {
     }
   const int pa = params_.periodic_axis;
   const double plen = pa >= 0 ? params_.periodic_hi - params_.periodic_lo : 0;
+  // Minimum image: a pair may meet through one image only.
+  if (pa >= 0 && n > 0 && plen < 2 * cut_max)
+    throw InputError(fmt::format("periodic: the period {:.4g} m is shorter than twice the largest pair cutoff "
+                                 "2 (2 r_max + skin) = {:.4g} m (r_max {:.4g} m, skin {:.4g} m); widen the slice",
+                                 plen, 2 * cut_max, rmax, skin_));
   int dims[3] = {1, 1, 1};
   double h[3] = {cs, cs, cs};
   for (;;) {
@@ -435,28 +440,47 @@ void System::rebuild(bool reorder) {
   wc_start_.assign(n + 1, 0);
   wc_tri_.clear();
   wc_wall_.clear();
+  wc_shift_.clear();
+  wrap_.assign(n, 0);
   if (!walls_.empty()) {
     const int nt = omp_get_max_threads();
     std::vector<std::vector<uint32_t>> ttri(static_cast<size_t>(nt));
     std::vector<std::vector<uint16_t>> twall(static_cast<size_t>(nt));
+    std::vector<std::vector<int8_t>> tshift(static_cast<size_t>(nt));
+    const int pa = params_.periodic_axis;
+    const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
 #pragma omp parallel if (n >= params_.parallel_min)
     {
       const int tid = thread_id();
       auto& tt = ttri[static_cast<size_t>(tid)];
       auto& tw = twall[static_cast<size_t>(tid)];
+      auto& ts = tshift[static_cast<size_t>(tid)];
       std::vector<uint32_t> tmp;
 #pragma omp for schedule(static)
       for (size_t i = 0; i < n; ++i) {
         uint32_t c = 0;
-        for (size_t w = 0; w < walls_.size(); ++w) {
-          tmp.clear();
-          walls_[w].query(walls_[w].to_body(x_[i]), r_[i] + skin_, tmp);
-          for (uint32_t t : tmp) {
-            tt.push_back(t);
-            tw.push_back(static_cast<uint16_t>(w));
-          }
-          c += static_cast<uint32_t>(tmp.size());
+        const double reach = r_[i] + skin_;
+        // A particle within reach of a periodic boundary also meets the
+        // walls on the far side: query them from its image (docs/dem.md).
+        int8_t shifts[3] = {0, 0, 0};
+        int ns = 1;
+        if (pa >= 0) {
+          if (x_[i][pa] - plo < reach) shifts[ns++] = 1;
+          if (phi - x_[i][pa] < reach) shifts[ns++] = -1;
         }
+        for (size_t w = 0; w < walls_.size(); ++w)
+          for (int k = 0; k < ns; ++k) {
+            Vec3 p = x_[i];
+            if (shifts[k] != 0) p[pa] += shifts[k] * L;
+            tmp.clear();
+            walls_[w].query(walls_[w].to_body(p), reach, tmp);
+            for (uint32_t t : tmp) {
+              tt.push_back(t);
+              tw.push_back(static_cast<uint16_t>(w));
+              ts.push_back(shifts[k]);
+            }
+            c += static_cast<uint32_t>(tmp.size());
+          }
         wc_start_[i + 1] = c;
       }
     }
@@ -464,6 +488,7 @@ void System::rebuild(bool reorder) {
     for (int t = 0; t < nt; ++t) {
       wc_tri_.insert(wc_tri_.end(), ttri[static_cast<size_t>(t)].begin(), ttri[static_cast<size_t>(t)].end());
       wc_wall_.insert(wc_wall_.end(), twall[static_cast<size_t>(t)].begin(), twall[static_cast<size_t>(t)].end());
+      wc_shift_.insert(wc_shift_.end(), tshift[static_cast<size_t>(t)].begin(), tshift[static_cast<size_t>(t)].end());
     }
   }
   x0_ = x_;
@@ -487,6 +512,7 @@ struct Candidate {
   double dist;
   uint32_t tri;
   uint16_t wall;
+  int8_t shift;  // periodic image the contact was found from (periods along the axis)
   Feature feature;
   bool accepted;
 };
@@ -505,14 +531,22 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
   int nc = 0;
   const double r = r_[i];
   const double r2 = r * r;
-  int cur_wall = -1;
+  int cur_wall = -1, cur_shift = 0;
   Vec3 q;
+  const int pa = params_.periodic_axis;
+  const double period = params_.periodic_hi - params_.periodic_lo;
   for (uint32_t k = b; k < e && nc < kMaxCand; ++k) {
     const int w = wc_wall_[k];
     const Wall& W = walls_[static_cast<size_t>(w)];
-    if (w != cur_wall) {
-      q = W.to_body(x_[i]);
+    // the image of the particle this candidate was found from, followed
+    // across any wrap since the rebuild
+    const int shift = pa >= 0 ? wc_shift_[k] + wrap_[i] : 0;
+    if (w != cur_wall || shift != cur_shift) {
+      Vec3 p = x_[i];
+      if (shift != 0) p[pa] += shift * period;
+      q = W.to_body(p);
       cur_wall = w;
+      cur_shift = shift;
     }
     const uint32_t t = wc_tri_[k];
     // The closest point lies in the triangle's plane, so (q - cp).n is the
@@ -525,7 +559,7 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     if (d2 >= r2 || d2 <= 0) continue;
     if (dot(d, W.normal(t)) <= 0) continue;  // behind this triangle (rounding)
     const double dist = std::sqrt(d2);
-    cand[nc++] = {cp.point, d / dist, dist, t, static_cast<uint16_t>(w), cp.feature, false};
+    cand[nc++] = {cp.point, d / dist, dist, t, static_cast<uint16_t>(w), static_cast<int8_t>(shift), cp.feature, false};
   }
   if (nc == 0) {
     ns_[i] = 0;
@@ -600,7 +634,8 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     if (delta > params_.max_overlap_fraction * r) flag_[i] = 2;
     const double lever = r - 0.5 * delta;
     const Vec3 arm = n * (-lever);
-    const Vec3 cpt = xi_pos + arm;
+    Vec3 cpt = xi_pos + arm;  // on the wall, at the image the contact was found from
+    if (A.shift != 0) cpt[pa] += A.shift * period;
     ContactGeometry g;
     g.n = n;
     g.overlap = delta;
@@ -884,9 +919,11 @@ void System::run_steps(int64_t nsteps) {
         if (x[pa] < plo) {
           x[pa] += L;
           x0_[i][pa] += L;
+          if (i < wrap_.size()) --wrap_[i];
         } else if (x[pa] >= phi) {
           x[pa] -= L;
           x0_[i][pa] -= L;
+          if (i < wrap_.size()) ++wrap_[i];
         }
       }
       x_[i] = x;

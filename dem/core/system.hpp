@@ -189,6 +189,13 @@ class System {
   // wall candidate list (CSR)
   std::vector<uint32_t> wc_start_, wc_tri_;
   std::vector<uint16_t> wc_wall_;
+  /// Periodic image of each candidate: the triangle was found from the
+  /// particle's position at the rebuild shifted by wc_shift_ periods along
+  /// the periodic axis (0: the particle itself; +-1: it straddles a boundary).
+  std::vector<int8_t> wc_shift_;
+  /// Periods the particle wrapped by since the rebuild (its candidates were
+  /// found at x + wrap_ * L): keeps the wall candidates valid across a wrap.
+  std::vector<int8_t> wrap_;
   // cell list scratch
   std::vector<uint32_t> cell_start_, cell_items_, cell_of_;
   struct PackedParticle {

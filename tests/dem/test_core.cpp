@@ -195,6 +195,43 @@ TEST(Walls, SlidingAcrossFineMeshGivesConstantForceAndWear) {
   }
 }
 
+TEST(Walls, ParticleStraddlingThePeriodicBoundaryMeetsTheWallOnTheFarSide) {
+  // Periodic along y over [-10, 10] mm; a plate (normal -y) stands 0.5 mm
+  // inside the lower boundary.  A 1 mm sphere moves +y towards the upper
+  // boundary: through the boundary it meets the plate's face, and must
+  // rebound elastically before its centre wraps.  Without wall images it
+  // met the plate only after wrapping, 0.5 mm deep (0.5 r: a blow-up).
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 2e-8;
+  sp.skin = 0.5e-3;
+  sp.periodic_axis = 1;
+  sp.periodic_lo = -0.010;
+  sp.periodic_hi = 0.010;
+  sp.model.damping = DampingPart::None;
+  sp.model.tangential = TangentialPart::None;
+  sp.model.rolling = RollingPart::None;
+  System s(ore_steel(1.0, 0.0), sp);
+  // x in [-5, 5] mm, z in [-5, 5] mm at y = -9.5 mm; u x v = x x z = -y.
+  s.add_wall(Wall("plate", make_plane({-0.005, -0.0095, -0.005}, {0.01, 0, 0}, {0, 0, 0.01}, 1e-3), 1));
+  ParticleInit a;
+  a.radius = 1e-3;
+  a.position = {0, 0.0090, 0};  // the face is 1.5 mm away through the boundary
+  a.velocity = {0, 1.0, 0};
+  s.add_particle(a);
+  const double e0 = s.kinetic_energy();
+  double ymax = -1;
+  for (int k = 0; k < 10000; ++k) {  // 2 ms: approach 0.5 mm, contact, rebound
+    s.run_steps(10);
+    ymax = std::max(ymax, s.position(0).y);
+  }
+  EXPECT_LT(s.velocity(0).y, -0.99);  // rebounded
+  EXPECT_NEAR(s.kinetic_energy() / e0, 1.0, 1e-3);
+  EXPECT_LT(ymax, 0.010);  // it never wrapped
+  EXPECT_GT(ymax, 0.0095);  // it reached the face through the boundary
+  EXPECT_LT(ymax, 0.0095 + 0.05e-3);  // with a Hertz overlap (~0.01 mm), not 0.5 mm
+}
+
 TEST(Walls, ConcaveGrooveGivesTwoContacts) {
   // 90-degree V groove: the sphere rests on both flanks, each carrying m g / sqrt(2).
   SimParams sp;

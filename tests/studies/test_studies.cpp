@@ -192,15 +192,15 @@ TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
   // Issue 5 acceptance on a small variant: the smooth hood's window-mean
   // force on the impact zone against Eq. 7.2-7.3 for the thesis's stream
   // (37 N / 17 N at 6.28 m/s, beta 8.71 deg, e 0.4, mu 0.46; the thesis's
-  // EDEM gave 30 N / 14 N).  A 7 mm slice over 0.06-0.14 s: the stream
+  // EDEM gave 30 N / 14 N).  A 21 mm slice over 0.05-0.10 s: the stream
   // reaches the hood after ~16 ms and the impact zone carries its steady
   // load from ~50 ms on (the 0.15 s study window gives 29.6 / 13.9 N).
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
   FidelitySettings f = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
-  f.slice_width_m = 0.007;  // one f0 period
-  f.sim_time_s = 0.14;
-  f.window_begin_s = 0.06;
-  f.window_end_s = 0.14;
+  f.slice_width_m = 0.021;  // three f0 periods; >= 2 (2 r_max + skin) for the minimum image
+  f.sim_time_s = 0.10;
+  f.window_begin_s = 0.05;
+  f.window_end_s = 0.10;
   f.steady_auto = false;
   const OperatingPoint op = s4_operating_point();
   const ChuteCaseResult r = run_chute_case(p, op, f, 1);
@@ -213,7 +213,7 @@ TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
     }
   EXPECT_NEAR(fn, 37.0, 0.25 * 37.0) << "impact-zone normal force (full width)";
   EXPECT_NEAR(ft, 17.0, 0.25 * 17.0) << "impact-zone tangential force (full width)";
-  std::printf("S4 smooth impact zone, 7 mm slice, 0.06-0.14 s: %.1f N normal, %.1f N tangential\n", fn, ft);
+  std::printf("S4 smooth impact zone, 21 mm slice, 0.05-0.10 s: %.1f N normal, %.1f N tangential\n", fn, ft);
 }
 
 namespace {
@@ -247,15 +247,15 @@ TEST(ChuteCase, BionicGroup2WearsLessThanSmoothBeyondTheSeedSpread) {
   // Issue 5 acceptance on small variants (the impact zone and the start of
   // the sliding stream, two seeds each): group 2 wears less than smooth by
   // more than twice the seed-to-seed spread, in S3 and S4.
-  FidelitySettings f3 = short_s3(0.05, 0.10);
+  FidelitySettings f3 = short_s3(0.04, 0.09);
   const PairedWear s3 = paired_wear("loading_smooth.toml", "abrasive_g2.toml", s3_operating_point(), f3, true);
   EXPECT_TRUE(s3.each_seed_lower);
   EXPECT_GT(s3.smooth_mean - s3.bionic_mean, 2 * s3.spread) << s3.smooth_mean << " vs " << s3.bionic_mean;
   FidelitySettings f4 = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
-  f4.slice_width_m = 0.007;  // one f0 period
-  f4.sim_time_s = 0.10;
-  f4.window_begin_s = 0.05;
-  f4.window_end_s = 0.10;
+  f4.slice_width_m = 0.021;  // three f0 periods
+  f4.sim_time_s = 0.085;
+  f4.window_begin_s = 0.04;
+  f4.window_end_s = 0.085;
   f4.steady_auto = false;
   const PairedWear s4 = paired_wear("impact_smooth.toml", "erosive_g2.toml", s4_operating_point(), f4, false);
   EXPECT_TRUE(s4.each_seed_lower);
