@@ -621,19 +621,29 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   const int jobs = study_jobs(opts.jobs, total);
   const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
   std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
+  // A case that fails (a DEM blow-up, a design the mesher rejects) does not
+  // stop the others: they finish and are kept, the failures are listed in
+  // failed_cases.json, and the first failure is rethrown at the end.  A
+  // rerun continues from the finished cases.
   std::exception_ptr error;
   std::mutex error_mu;
+  nlohmann::json failures = nlohmann::json::array();
   auto worker = [&] {
     if (jobs > 1) omp_set_num_threads(threads_per_job);
-    for (size_t i = next++; i < tasks.size() && !failed; i = next++) {
+    for (size_t i = next++; i < tasks.size(); i = next++) {
       try {
         runs[i] = run_case(s, *tasks[i].design, tasks[i].level, tasks[i].seed, out, opts, static_cast<int>(i) + 1,
                            total, jobs == 1);
-      } catch (...) {
+      } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (!error) error = std::current_exception();
-        failed = true;
+        failures.push_back({{"design", tasks[i].design->name},
+                            {"fidelity", to_string(tasks[i].level)},
+                            {"seed", tasks[i].seed},
+                            {"error", e.what()}});
+        if (!opts.quiet)
+          fmt::print(stderr, "[{}/{}] {} {} seed {}: FAILED: {}\n", i + 1, total, tasks[i].design->name,
+                     to_string(tasks[i].level), tasks[i].seed, e.what());
       }
     }
   };
@@ -647,7 +657,15 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
     for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
   }
-  if (error) std::rethrow_exception(error);
+  if (error) {
+    fs::create_directories(out);
+    write_file_atomic(out / "failed_cases.json", failures.dump(2) + "\n");
+    if (!opts.quiet)
+      fmt::print(stderr, "{}: {} of {} cases failed (listed in {}); the others finished and are kept in {}\n",
+                 s.name, failures.size(), total, (out / "failed_cases.json").string(), (out / "cases").string());
+    std::rethrow_exception(error);
+  }
+  fs::remove(out / "failed_cases.json");
 
   std::vector<std::string> warnings;
   // STL of every design (closed liner solid, CGAL-checked).

@@ -339,6 +339,27 @@ TEST(Study, OneFactorSectionGroupsDesignsByTheParameterTheyChange) {
   fs::remove_all(dir);
 }
 
+TEST(Study, AFailedCaseDoesNotStopTheOthers) {
+  // A time step beyond the stable limit makes every case fail: each case is
+  // still attempted (one at a time), the failures are listed, and the first
+  // is rethrown.
+  const std::string text = std::string(kHead) +
+                           "name = \"bad\"\nwrite_vtk = false\nwrite_stl = false\n[fidelity.fast]\n"
+                           "sim_time_s = 0.06\nwindow_s = [0.02, 0.06]\ndt_s = 2e-3\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "bad.toml");
+  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_bad_{}", ::getpid());
+  fs::remove_all(dir);
+  EXPECT_THROW(run_study(s, dir, StudyOptions{false, true, 1}), InputError);
+  std::ifstream in(dir / "failed_cases.json");
+  ASSERT_TRUE(in.good());
+  const nlohmann::json f = nlohmann::json::parse(in);
+  ASSERT_EQ(f.size(), 2u);  // smooth and group 2: the second was attempted after the first failed
+  EXPECT_EQ(f[0]["design"].get<std::string>(), "loading_smooth");
+  EXPECT_EQ(f[1]["design"].get<std::string>(), "abrasive_g2");
+  EXPECT_NE(f[1]["error"].get<std::string>().find("fidelity.dt_s"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   // The S4 stream runs on the hood's underside: the report states how much
   // speed the hood's curvature leaves (v_t^2 / (g R2 cos theta) - 1).
