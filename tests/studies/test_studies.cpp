@@ -2,6 +2,7 @@
 // bookkeeping on a short run, and the Roberts check of zone 2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -39,6 +40,25 @@ FidelitySettings short_s3(double begin, double end) {
   f.window_end_s = end;
   f.steady_auto = false;
   return f;
+}
+/// A short study from TOML text, run into a fresh temp folder: its summary
+/// and report.md.  The folder is removed after the run.
+struct ShortStudy {
+  nlohmann::json summary;
+  std::string report;
+  std::vector<std::string> files;  ///< names in the folder
+};
+ShortStudy run_short_study(const std::string& text, const std::string& name) {
+  const StudySpec s = study_from_toml_text(text, kStudies, name + ".toml");
+  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_{}_{}", name, ::getpid());
+  fs::remove_all(dir);
+  ShortStudy r;
+  r.summary = run_study(s, dir, StudyOptions{false, true, 0});
+  std::ifstream md(dir / "report.md");
+  r.report.assign((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  for (const auto& e : fs::directory_iterator(dir)) r.files.push_back(e.path().filename().string());
+  fs::remove_all(dir);
+  return r;
 }
 const char* kHead =
     "[study]\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\ndesigns = "
@@ -320,10 +340,8 @@ TEST(Study, OneFactorSectionGroupsDesignsByTheParameterTheyChange) {
       "[study]\nname = \"of\"\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\n"
       "designs = [\"designs/abrasive_g2.toml\", \"designs/abrasive_a0_g1.toml\", \"designs/abrasive_b0_g4.toml\"]\n"
       "write_vtk = false\nwrite_stl = false\n[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
-  const StudySpec s = study_from_toml_text(text, kStudies, "of.toml");
-  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_of_{}", ::getpid());
-  fs::remove_all(dir);
-  const nlohmann::json sum = run_study(s, dir, StudyOptions{false, true, 0});
+  const ShortStudy st = run_short_study(text, "of");
+  const nlohmann::json& sum = st.summary;
   const nlohmann::json& of = sum["levels"][0]["one_factor"];
   ASSERT_TRUE(of.contains("a0"));
   ASSERT_TRUE(of.contains("b0"));
@@ -332,11 +350,8 @@ TEST(Study, OneFactorSectionGroupsDesignsByTheParameterTheyChange) {
   EXPECT_EQ(of["a0"][0]["value_mm"].get<double>(), 2.0);
   EXPECT_EQ(of["a0"][1]["design"].get<std::string>(), "abrasive_g2");
   EXPECT_EQ(of["b0"][1]["value_mm"].get<double>(), 3.0);
-  EXPECT_TRUE(fs::exists(dir / "wear_vs_a0_fast.dat"));
-  std::ifstream md(dir / "report.md");
-  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_NE(report.find("| a0 | 2 | abrasive_a0_g1 |"), std::string::npos);
-  fs::remove_all(dir);
+  EXPECT_NE(std::find(st.files.begin(), st.files.end(), "wear_vs_a0_fast.dat"), st.files.end());
+  EXPECT_NE(st.report.find("| a0 | 2 | abrasive_a0_g1 |"), std::string::npos);
 }
 
 TEST(Study, AFailedCaseDoesNotStopTheOthers) {
@@ -367,10 +382,8 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
       "[study]\nname = \"s4short\"\nscenario = \"s4\"\nsmooth = \"designs/impact_smooth.toml\"\n"
       "designs = [\"designs/erosive_g2.toml\"]\nwrite_vtk = false\nwrite_stl = false\n"
       "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
-  const StudySpec s = study_from_toml_text(text, kStudies, "s4short.toml");
-  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_s4_{}", ::getpid());
-  fs::remove_all(dir);
-  const nlohmann::json sum = run_study(s, dir, StudyOptions{false, true, 0});
+  const ShortStudy st = run_short_study(text, "s4short");
+  const nlohmann::json& sum = st.summary;
   const nlohmann::json& a = sum["levels"][0]["stream_attachment"];
   // The default S4 stream arrives at 6.28 m/s along (4.92, -1.40).
   const double v = 6.28, beta = 8.71 * M_PI / 180;
@@ -384,8 +397,5 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   const nlohmann::json& im = sum["levels"][0]["impulse_momentum_forces"];
   EXPECT_NEAR(im["normal_N"].get<double>(), 37.0, 0.3);
   EXPECT_NEAR(im["tangential_N"].get<double>(), 17.0, 0.2);
-  std::ifstream md(dir / "report.md");
-  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_NE(report.find("Stream on the hood"), std::string::npos);
-  fs::remove_all(dir);
+  EXPECT_NE(st.report.find("Stream on the hood"), std::string::npos);
 }
