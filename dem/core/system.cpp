@@ -599,7 +599,7 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
   // Match accepted contacts to last step's slots to carry the history.
   WallSlot prev[kMaxWallContacts];
   for (int s = 0; s < nprev; ++s) prev[s] = slots[s];
-  bool used[kMaxWallContacts] = {false, false, false, false};
+  bool used[kMaxWallContacts] = {};
   const double dt = params_.dt;
   const Vec3 xi_pos = x_[i];
   struct Pending {
@@ -957,7 +957,7 @@ void System::run_steps(int64_t nsteps) {
 // ---------------------------------------------------------------------------
 // Checkpoint (binary, native endianness, versioned).
 namespace {
-constexpr uint64_t kMagic = 0x42574445'4d434b31ULL;  // "BWDEMCK1"
+constexpr uint64_t kMagic = 0x42574445'4d434b32ULL;  // "BWDEMCK2" (8 wall slots per particle)
 template <typename T>
 void put(std::ostream& o, const T& v) {
   o.write(reinterpret_cast<const char*>(&v), sizeof(T));

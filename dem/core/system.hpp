@@ -62,7 +62,12 @@ struct WallSlot {
   uint32_t tri = 0;
   uint16_t wall = 0;
 };
-constexpr int kMaxWallContacts = 4;
+/// Wall contacts kept per particle.  A sphere lodged in a textured pocket
+/// (spike facets, ridge face, base) touches 6 distinct faces/edges; with 4
+/// the two dropped contacts came and went, and each return found a deeper
+/// overlap whose spring energy no work had paid for: a particle lodged for
+/// 0.3 s on an S4 group-2 hood was pumped to 74 m/s (docs/dem.md).
+constexpr int kMaxWallContacts = 8;
 
 /// A booked wear increment (one triangle's share of one contact-step).
 struct WearRecord {

@@ -232,6 +232,48 @@ TEST(Walls, ParticleStraddlingThePeriodicBoundaryMeetsTheWallOnTheFarSide) {
   EXPECT_LT(ymax, 0.0095 + 0.05e-3);  // with a Hertz overlap (~0.01 mm), not 0.5 mm
 }
 
+TEST(Walls, SphereInAPocketOfEightFacesGainsNoEnergy) {
+  // A sphere fits snugly in a closed pocket of 8 planes (a ring of 6
+  // inclined sides, floor, lid), frictionless and undamped, and rattles in
+  // it: all 8 contacts come and go together.  Starting with no overlap, its
+  // speed can never exceed the initial one.  With 4 wall contacts kept per
+  // particle the dropped ones returned deeper each time and pumped energy
+  // in (an S4 group-2 particle reached 74 m/s).
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 2e-8;
+  sp.model.damping = DampingPart::None;
+  sp.model.tangential = TangentialPart::None;
+  sp.model.rolling = RollingPart::None;
+  System s(ore_steel(1.0, 0.0), sp);
+  const double r = 1e-3, side = 1.2e-3;
+  auto face = [&](const Vec3& n) {  // plane tangent to the sphere, normal n towards the centre
+    Vec3 u = norm2(cross(n, Vec3{0, 0, 1})) > 1e-12 ? normalized(cross(n, Vec3{0, 0, 1})) : Vec3{1, 0, 0};
+    const Vec3 v = cross(n, u);
+    const Vec3 p = n * (-r);
+    s.add_wall(Wall("f", make_plane(p - (u + v) * (0.5 * side), u * side, v * side, side), 1));
+  };
+  const double a = 50 * M_PI / 180;
+  for (int k = 0; k < 6; ++k) {
+    const double phi = k * M_PI / 3;
+    face({-std::sin(a) * std::cos(phi), -std::sin(a) * std::sin(phi), std::cos(a)});
+  }
+  face({0, 0, 1});
+  face({0, 0, -1});
+  ParticleInit p;
+  p.radius = r;
+  p.velocity = {0.05, 0.03, 0.02};
+  s.add_particle(p);
+  const double v0 = norm(p.velocity);
+  double vmax = 0;
+  for (int k = 0; k < 2000; ++k) {
+    s.run_steps(10);
+    vmax = std::max(vmax, norm(s.velocity(0)));
+  }
+  EXPECT_LT(vmax, v0 * (1 + 1e-3));
+  EXPECT_LT(norm(s.position(0)), 0.2 * r);  // still in the pocket
+}
+
 TEST(Walls, ConcaveGrooveGivesTwoContacts) {
   // 90-degree V groove: the sphere rests on both flanks, each carrying m g / sqrt(2).
   SimParams sp;
