@@ -28,6 +28,17 @@ MaterialTable ore_steel(double e = 0.4, double mu = 0.5, double mur = 0.0) {
   t.set_pair(b, b, {e, mu, mur});
   return t;
 }
+/// No gravity, a fine step, and a purely elastic normal contact (no
+/// damping, tangential or rolling parts): energy must be conserved.
+SimParams elastic_no_gravity() {
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 2e-8;
+  sp.model.damping = DampingPart::None;
+  sp.model.tangential = TangentialPart::None;
+  sp.model.rolling = RollingPart::None;
+  return sp;
+}
 double sum(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -74,12 +85,7 @@ TEST(Contact, TangentialForceIsCappedAndOpposesSliding) {
 }
 
 TEST(Energy, FrictionlessElasticImpactsConserveEnergy) {
-  SimParams sp;
-  sp.gravity = {0, 0, 0};
-  sp.dt = 2e-8;
-  sp.model.damping = DampingPart::None;
-  sp.model.tangential = TangentialPart::None;
-  sp.model.rolling = RollingPart::None;
+  SimParams sp = elastic_no_gravity();
   System s(ore_steel(1.0, 0.0), sp);
   s.add_wall(Wall("plane", make_plane({-0.01, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0}, 1e-3), 1));
   ParticleInit a;
@@ -201,16 +207,11 @@ TEST(Walls, ParticleStraddlingThePeriodicBoundaryMeetsTheWallOnTheFarSide) {
   // boundary: through the boundary it meets the plate's face, and must
   // rebound elastically before its centre wraps.  Without wall images it
   // met the plate only after wrapping, 0.5 mm deep (0.5 r: a blow-up).
-  SimParams sp;
-  sp.gravity = {0, 0, 0};
-  sp.dt = 2e-8;
+  SimParams sp = elastic_no_gravity();
   sp.skin = 0.5e-3;
   sp.periodic_axis = 1;
   sp.periodic_lo = -0.010;
   sp.periodic_hi = 0.010;
-  sp.model.damping = DampingPart::None;
-  sp.model.tangential = TangentialPart::None;
-  sp.model.rolling = RollingPart::None;
   System s(ore_steel(1.0, 0.0), sp);
   // x in [-5, 5] mm, z in [-5, 5] mm at y = -9.5 mm; u x v = x x z = -y.
   s.add_wall(Wall("plate", make_plane({-0.005, -0.0095, -0.005}, {0.01, 0, 0}, {0, 0, 0.01}, 1e-3), 1));
@@ -239,12 +240,7 @@ TEST(Walls, SphereInAPocketOfEightFacesGainsNoEnergy) {
   // speed can never exceed the initial one.  With 4 wall contacts kept per
   // particle the dropped ones returned deeper each time and pumped energy
   // in (an S4 group-2 particle reached 74 m/s).
-  SimParams sp;
-  sp.gravity = {0, 0, 0};
-  sp.dt = 2e-8;
-  sp.model.damping = DampingPart::None;
-  sp.model.tangential = TangentialPart::None;
-  sp.model.rolling = RollingPart::None;
+  SimParams sp = elastic_no_gravity();
   System s(ore_steel(1.0, 0.0), sp);
   const double r = 1e-3, side = 1.2e-3;
   auto face = [&](const Vec3& n) {  // plane tangent to the sphere, normal n towards the centre
