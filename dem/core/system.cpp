@@ -573,6 +573,14 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     return a.tri < c.tri;
   });
   const double tol = 1e-9 + 1e-6 * r;
+  // C's closest point seen from A's periodic image, in A's wall frame: the
+  // same physical feature met through two images must compare equal.
+  auto point_seen_from = [&](const Candidate& C, const Candidate& A) {
+    if (C.wall == A.wall && C.shift == A.shift) return C.point;
+    Vec3 p = walls_[C.wall].to_lab(C.point);
+    if (C.shift != A.shift) p[pa] += (A.shift - C.shift) * period;
+    return walls_[A.wall].to_body(p);
+  };
   const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
   int acc[kMaxCand];
   int na = 0;
@@ -586,8 +594,9 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
       if (dot(na, nc2) > cos_merge) drop = true;  // same physical contact
       else if (C.feature != Feature::Face && A.wall == C.wall) {
         const Wall& W = walls_[C.wall];
-        const ClosestPoint on = closest_point_on_triangle(C.point, W.v0(A.tri), W.v1(A.tri), W.v2(A.tri));
-        if (norm2(on.point - C.point) < tol * tol) drop = true;  // lies on an accepted triangle
+        const Vec3 cp = point_seen_from(C, A);
+        const ClosestPoint on = closest_point_on_triangle(cp, W.v0(A.tri), W.v1(A.tri), W.v2(A.tri));
+        if (norm2(on.point - cp) < tol * tol) drop = true;  // lies on an accepted triangle
       }
     }
     if (!drop) {
@@ -685,13 +694,10 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     book[nb] = A.tri;
     bookw[nb++] = A.wall;
     if (A.feature != Feature::Face) {
-      const Vec3 pa = W.to_lab(A.point);
       for (int c = 0; c < nc; ++c) {
         const Candidate& C = cand[c];
         if (C.accepted || C.feature == Feature::Face) continue;
-        if (C.wall == A.wall ? norm2(C.point - A.point) >= tol * tol
-                             : norm2(walls_[C.wall].to_lab(C.point) - pa) >= tol * tol)
-          continue;
+        if (norm2(point_seen_from(C, A) - A.point) >= tol * tol) continue;
         bool dup = false;
         for (int q2 = 0; q2 < nb; ++q2) dup |= (book[q2] == C.tri && bookw[q2] == C.wall);
         if (!dup) {

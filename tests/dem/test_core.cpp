@@ -201,6 +201,39 @@ TEST(Walls, SlidingAcrossFineMeshGivesConstantForceAndWear) {
   }
 }
 
+TEST(Walls, FloorAcrossThePeriodicBoundaryPushesOnceNearTheBoundary) {
+  // A floor meshed exactly over the period [-10, 10] mm in y.  A sphere
+  // pressed into it near the upper boundary also sees, from its image, the
+  // floor's lower boundary edge: that edge is the same physical surface as
+  // the face under it and must not push a second time.  (It did: the
+  // image's edge contact tilts more than the merge angle, and its contact
+  // point was compared with the face's triangle without the period shift,
+  // so it was kept -- a second spring that appears with an overlap pumped
+  // energy into particles at the boundary.)
+  SimParams sp = elastic_no_gravity();
+  sp.skin = 0.5e-3;
+  sp.periodic_axis = 1;
+  sp.periodic_lo = -0.010;
+  sp.periodic_hi = 0.010;
+  System s(ore_steel(1.0, 0.0), sp);
+  s.add_wall(Wall("floor", make_plane({-0.010, -0.010, 0}, {0.020, 0, 0}, {0, 0.020, 0}, 2e-3), 1));
+  const double r = 1e-3, delta = 0.05 * r;
+  for (double y : {0.0, 0.010 - 0.25 * r, -0.010 + 0.25 * r, 0.010 - 0.05 * r, 0.010 - 0.6 * r}) {
+    ParticleInit a;
+    a.radius = r;
+    a.position = {-0.008 + 0.004 * static_cast<double>(s.size()), y, r - delta};
+    s.add_particle(a);
+  }
+  s.step();
+  const double f_ref = s.force(0).z;
+  ASSERT_GT(f_ref, 0);
+  for (size_t i = 1; i < s.size(); ++i) {
+    EXPECT_NEAR(s.force(i).z / f_ref, 1.0, 1e-6) << "particle at y = " << s.position(i).y;
+    EXPECT_NEAR(s.force(i).y / f_ref, 0.0, 1e-6) << "particle at y = " << s.position(i).y;
+    EXPECT_EQ(s.wall_contacts(i), 1) << "particle at y = " << s.position(i).y;
+  }
+}
+
 TEST(Walls, ParticleStraddlingThePeriodicBoundaryMeetsTheWallOnTheFarSide) {
   // Periodic along y over [-10, 10] mm; a plate (normal -y) stands 0.5 mm
   // inside the lower boundary.  A 1 mm sphere moves +y towards the upper
