@@ -26,6 +26,14 @@ std::string csv_text(const std::string& s) {
   return o + "\"";
 }
 
+/// A candidate's spread for the report: the sample std over its
+/// replicates, or, with one replicate and no model std, "(σ)" -- the run's
+/// noise estimate, which is what the comparisons use -- never a bare 0.
+std::string std_text(const CandidateResult& c, const RunResult& res) {
+  if (c.n_ok >= 2 || c.std > 0) return fmt::format("{:.3g}", c.std);
+  return res.sigma > 0 ? fmt::format("({:.3g})", res.sigma) : std::string("–");
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 double reduction_pct(const RunResult& r, double v) {
@@ -296,9 +304,9 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   if (best) {
     md << "## Best design\n\n| variable | value |\n|---|---|\n";
     for (const auto& [n, v] : best->x) md << "| " << n << " | " << fmt::format("{:.6g}", v) << " |\n";
-    md << fmt::format("\nObjective {:.6g} ± {:.3g} ({} replicates), reduction {:.2f} % vs smooth, throughput ratio {:.4f} "
+    md << fmt::format("\nObjective {:.6g} ± {} ({} replicates), reduction {:.2f} % vs smooth, throughput ratio {:.4f} "
                       "(constraint ≥ {:.4f}).\n\n",
-                      best->mean, best->std, best->n_ok, reduction_pct(res, best->mean), best->throughput_ratio,
+                      best->mean, std_text(*best, res), best->n_ok, reduction_pct(res, best->mean), best->throughput_ratio,
                       1.0 - s.throughput_tol);
     if (start && start != best)
       md << fmt::format("Against the start design (order {}, objective {:.6g}): the best is {:.2f} % lower; the "
@@ -321,9 +329,12 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   for (const auto& c : res.candidates) {
     md << "| " << c.order << (c.order == res.best ? " **best**" : "") << " | " << c.label << " |";
     for (const auto& v : s.variables) md << fmt::format(" {:.6g} |", c.x.at(v.name));
-    md << fmt::format(" {:.6g} | {:.3g} | {:.2f} | {:.4f} | {} |\n", c.mean, c.std, reduction_pct(res, c.mean),
+    md << fmt::format(" {:.6g} | {} | {:.2f} | {:.4f} | {} |\n", c.mean, std_text(c, res), reduction_pct(res, c.mean),
                       c.throughput_ratio, c.feasible ? "yes" : (c.error.empty() ? "no" : "no (" + c.error + ")"));
   }
+  md << fmt::format("\n*std*: over the candidate's replicates; with one replicate the noise estimate σ = {:.3g} "
+                    "(in parentheses) stands for it.\n",
+                    res.sigma);
   md << "\nFiles: history.jsonl (every evaluation), history.csv, candidates.csv, best.toml, summary.json";
   if (opt.plots) md << ", convergence.png" << (s.command == "sweep" ? ", sweep.png" : "");
   md << ".\n";

@@ -698,6 +698,11 @@ max_evals = 200
   std::ifstream md(dir + "/report.md");
   const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   EXPECT_NE(report.find("Against the start design"), std::string::npos);
+  // One replicate per candidate of a noiseless objective: no spread is
+  // known, and the table says so ("–") instead of a sample std of 0.
+  EXPECT_EQ(r.sigma, 0);
+  EXPECT_NE(report.find(" | – | "), std::string::npos) << report;
+  EXPECT_EQ(report.find(" | 0 | "), std::string::npos) << report;
   fs::remove_all(dir);
   // Other settings, continuous variables: never evaluated where a0 < b0 either.
   for (const std::string opt : {"algorithm = \"LN_COBYLA\"", "algorithm = \"LN_SBPLX\"\nconstraint_handling = \"penalty\"",
