@@ -399,3 +399,54 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   EXPECT_NEAR(im["tangential_N"].get<double>(), 17.0, 0.2);
   EXPECT_NE(st.report.find("Stream on the hood"), std::string::npos);
 }
+
+TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
+  // At `fast` the step is sized for the impacts at 1/100 stiffness; a small
+  // particle squeezed hard in a texture pocket can exceed its stability
+  // limit (S3 b0 = 3, seed 1).  Such a case is rerun at 0.7x the step, at
+  // most twice; other errors are not retried.
+  const FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  const double dt0 = 1.5e-6 * std::pow(0.01, -0.4);
+  EXPECT_DOUBLE_EQ(default_case_step(Scenario::s3_loading, f), dt0);
+  std::vector<double> seen;
+  auto blow_up_until = [&](int fails) {
+    return [&seen, fails](const FidelitySettings& ff) {
+      seen.push_back(ff.dt_s);
+      if (static_cast<int>(seen.size()) <= fails) throw SimulationError("overlap above 0.5 of the radius");
+      ChuteCaseResult r;
+      r.archard_m3 = 1e-12;
+      return r;
+    };
+  };
+  std::vector<StepRetry> retries;
+  FidelitySettings used;
+  const ChuteCaseResult r = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(2), retries, used);
+  EXPECT_EQ(r.archard_m3, 1e-12);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen[0], 0.0);  // the first run at the default step
+  EXPECT_NEAR(seen[1], 0.7 * dt0, 1e-18);
+  EXPECT_NEAR(seen[2], 0.49 * dt0, 1e-18);
+  ASSERT_EQ(retries.size(), 2u);
+  EXPECT_NEAR(retries[0].dt_s, dt0, 1e-18);
+  EXPECT_NEAR(retries[1].dt_s, 0.7 * dt0, 1e-18);
+  EXPECT_NE(retries[0].error.find("overlap"), std::string::npos);
+  EXPECT_NEAR(used.dt_s, 0.49 * dt0, 1e-18);
+  // A case that runs clean is not rerun.
+  seen.clear();
+  run_with_step_retries(Scenario::s3_loading, f, blow_up_until(0), retries, used);
+  EXPECT_EQ(seen.size(), 1u);
+  EXPECT_TRUE(retries.empty());
+  EXPECT_EQ(used.dt_s, 0.0);
+  // Three blow-ups: the third error is rethrown.
+  seen.clear();
+  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, blow_up_until(3), retries, used), SimulationError);
+  EXPECT_EQ(seen.size(), 3u);
+  // Bad input is not a blow-up: no rerun.
+  seen.clear();
+  auto bad = [&seen](const FidelitySettings& ff) -> ChuteCaseResult {
+    seen.push_back(ff.dt_s);
+    throw InputError("fidelity.dt_s: bad");
+  };
+  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, bad, retries, used), InputError);
+  EXPECT_EQ(seen.size(), 1u);
+}
