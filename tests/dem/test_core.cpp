@@ -201,6 +201,16 @@ TEST(Walls, SlidingAcrossFineMeshGivesConstantForceAndWear) {
   }
 }
 
+/// elastic_no_gravity(), periodic along y over [-10, 10] mm, skin 0.5 mm.
+SimParams elastic_periodic_y_10mm() {
+  SimParams sp = elastic_no_gravity();
+  sp.skin = 0.5e-3;
+  sp.periodic_axis = 1;
+  sp.periodic_lo = -0.010;
+  sp.periodic_hi = 0.010;
+  return sp;
+}
+
 TEST(Walls, FloorAcrossThePeriodicBoundaryPushesOnceNearTheBoundary) {
   // A floor meshed exactly over the period [-10, 10] mm in y.  A sphere
   // pressed into it near the upper boundary also sees, from its image, the
@@ -210,12 +220,7 @@ TEST(Walls, FloorAcrossThePeriodicBoundaryPushesOnceNearTheBoundary) {
   // point was compared with the face's triangle without the period shift,
   // so it was kept -- a second spring that appears with an overlap pumped
   // energy into particles at the boundary.)
-  SimParams sp = elastic_no_gravity();
-  sp.skin = 0.5e-3;
-  sp.periodic_axis = 1;
-  sp.periodic_lo = -0.010;
-  sp.periodic_hi = 0.010;
-  System s(ore_steel(1.0, 0.0), sp);
+  System s(ore_steel(1.0, 0.0), elastic_periodic_y_10mm());
   s.add_wall(Wall("floor", make_plane({-0.010, -0.010, 0}, {0.020, 0, 0}, {0, 0.020, 0}, 2e-3), 1));
   const double r = 1e-3, delta = 0.05 * r;
   for (double y : {0.0, 0.010 - 0.25 * r, -0.010 + 0.25 * r, 0.010 - 0.05 * r, 0.010 - 0.6 * r}) {
@@ -240,12 +245,7 @@ TEST(Walls, ParticleStraddlingThePeriodicBoundaryMeetsTheWallOnTheFarSide) {
   // boundary: through the boundary it meets the plate's face, and must
   // rebound elastically before its centre wraps.  Without wall images it
   // met the plate only after wrapping, 0.5 mm deep (0.5 r: a blow-up).
-  SimParams sp = elastic_no_gravity();
-  sp.skin = 0.5e-3;
-  sp.periodic_axis = 1;
-  sp.periodic_lo = -0.010;
-  sp.periodic_hi = 0.010;
-  System s(ore_steel(1.0, 0.0), sp);
+  System s(ore_steel(1.0, 0.0), elastic_periodic_y_10mm());
   // x in [-5, 5] mm, z in [-5, 5] mm at y = -9.5 mm; u x v = x x z = -y.
   s.add_wall(Wall("plate", make_plane({-0.005, -0.0095, -0.005}, {0.01, 0, 0}, {0, 0, 0.01}, 1e-3), 1));
   ParticleInit a;
