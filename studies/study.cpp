@@ -591,7 +591,8 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
   std::string wear_plot, flow_plot;
   int k = 0;
   for (const auto& r : runs) {
-    if (r.seed != s.seeds.front() || r.level != s.fidelity || r.result.series.empty()) continue;
+    // (a read-back case has its series on disk only)
+    if (r.seed != s.seeds.front() || r.level != s.fidelity || !fs::exists(r.dir / "series.csv")) continue;
     const std::string f = fs::relative(r.dir / "series.csv", out).string();
     const std::string col = s3 ? "($2*" + fmt::format("{}", r.result.scale_to_full) + ")"
                                : fmt::format("(($3/{}+$4/{})/{}*{})", s.op.eps_c_j_kg, s.op.eps_d_j_kg,
@@ -633,6 +634,7 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
   for (const auto& r : runs) {
     if (r.seed != s.seeds.front() || r.level != s.fidelity) continue;
     if (r.design != s.smooth.name && r.design != s.designs.front().name) continue;
+    if (!fs::exists(r.dir / "wear_map.csv")) continue;
     const std::string f = fs::relative(r.dir / "wear_map.csv", out).string();
     gp += fmt::format(
         "set terminal pngcairo size 1100,500 noenhanced\nset datafile separator ','\nset output 'wear_map_{}.png'\n"

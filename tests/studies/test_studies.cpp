@@ -345,6 +345,14 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   std::ifstream in(rj);
   // Read-back keys on the model version (sources that shape results), not the git revision.
   EXPECT_EQ(nlohmann::json::parse(in)["config"]["version"], model_version());
+  // A rerun reads every case back and still plots them, from their series.csv.
+  const fs::path plot = base / "two" / "wear_vs_time.svg";
+  if (fs::exists(plot)) {  // gnuplot is installed
+    fs::remove(plot);
+    const nlohmann::json c = run_study(s, base / "two", two);
+    EXPECT_EQ(c["reduction_percent"], b["reduction_percent"]);
+    EXPECT_TRUE(fs::exists(plot)) << "no wear-vs-time plot for read-back cases";
+  }
   EXPECT_EQ(study_jobs(0, 1), 1);  // never more jobs than cases
   EXPECT_EQ(study_jobs(3, 2), 2);
   EXPECT_THROW(study_jobs(-1, 2), InputError);
