@@ -68,7 +68,7 @@ const char* kHead =
 TEST(StudyFile, ShippedStudiesParse) {
   for (const char* f : {"default.toml", "s3_base.toml", "s4_base.toml", "s3_sensitivity.toml", "s4_sensitivity.toml",
                         "s3_sensitivity_b0.toml", "validation_s3.toml", "s4_inlet_5p12.toml",
-                        "s4_sensitivity_ridges.toml"}) {
+                        "s4_sensitivity_ridges.toml", "s4_thesis_designs.toml"}) {
     SCOPED_TRACE(f);
     const StudySpec s = load_study(kStudies / f);
     EXPECT_FALSE(s.designs.empty());
@@ -80,22 +80,36 @@ TEST(StudyFile, ShippedStudiesParse) {
   EXPECT_EQ(s.designs.size(), 13u);  // Table 6.9: 13 distinct cases
   const StudySpec s4 = load_study(kStudies / "s4_sensitivity.toml");
   EXPECT_EQ(s4.designs.size(), 19u);  // Table 7.3
-  // The ridge subset shares its case folders with the full S4 study: the
-  // same designs, operating point and fidelity settings per design.
+  // The ridge subset and the thesis's designs share their case folders
+  // with the full S4 study (and s4_base): the same designs, operating point
+  // and fidelity settings per design.
+  auto shares_cases_with_s4 = [&](const StudySpec& sub) {
+    for (const auto& d : sub.designs) {
+      SCOPED_TRACE(d.name);
+      const auto it =
+          std::find_if(s4.designs.begin(), s4.designs.end(), [&](const auto& e) { return e.name == d.name; });
+      ASSERT_NE(it, s4.designs.end());
+      const FidelitySettings a = resolve_fidelity(sub, Fidelity::fast, d.params),
+                             b = resolve_fidelity(s4, Fidelity::fast, it->params);
+      EXPECT_EQ(a.slice_width_m, b.slice_width_m);
+      EXPECT_EQ(a.window_length_s, b.window_length_s);
+      EXPECT_EQ(a.dt_s, b.dt_s);
+      EXPECT_EQ(a.stiffness_scale, b.stiffness_scale);
+    }
+    EXPECT_EQ(sub.smooth.name, s4.smooth.name);
+    // the smooth case's slice is set by the first bionic design: group 2 in all
+    EXPECT_EQ(sub.designs.front().name, s4.designs.front().name);
+  };
   const StudySpec rid = load_study(kStudies / "s4_sensitivity_ridges.toml");
   EXPECT_EQ(rid.designs.size(), 10u);
-  for (const auto& d : rid.designs) {
-    SCOPED_TRACE(d.name);
-    const auto it = std::find_if(s4.designs.begin(), s4.designs.end(), [&](const auto& e) { return e.name == d.name; });
-    ASSERT_NE(it, s4.designs.end());
-    const FidelitySettings a = resolve_fidelity(rid, Fidelity::fast, d.params),
-                           b = resolve_fidelity(s4, Fidelity::fast, it->params);
-    EXPECT_EQ(a.slice_width_m, b.slice_width_m);
-    EXPECT_EQ(a.window_length_s, b.window_length_s);
-    EXPECT_EQ(a.dt_s, b.dt_s);
-    EXPECT_EQ(a.stiffness_scale, b.stiffness_scale);
-  }
-  EXPECT_EQ(rid.smooth.name, s4.smooth.name);
+  shares_cases_with_s4(rid);
+  const StudySpec best = load_study(kStudies / "s4_thesis_designs.toml");
+  EXPECT_EQ(best.designs.size(), 4u);
+  EXPECT_EQ(best.seeds.size(), 2u);
+  shares_cases_with_s4(best);
+  const StudySpec base = load_study(kStudies / "s4_base.toml");
+  EXPECT_EQ(base.seeds, best.seeds);
+  shares_cases_with_s4(base);
 }
 
 TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
