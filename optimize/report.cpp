@@ -333,11 +333,11 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                       c.throughput_ratio, c.feasible ? "yes" : (c.error.empty() ? "no" : "no (" + c.error + ")"));
   }
   // The footnote says what std_text() printed for single replicates.
-  md << (res.sigma > 0 ? fmt::format("\n*std*: over the candidate's replicates; with one replicate the noise "
-                                     "estimate σ = {:.3g} (in parentheses) stands for it.\n",
+  md << "\n*std*: over the candidate's replicates; "
+     << (res.sigma > 0 ? fmt::format("with one replicate the noise estimate σ = {:.3g} (in parentheses) stands "
+                                     "for it.\n",
                                      res.sigma)
-                       : std::string("\n*std*: over the candidate's replicates; – with one replicate (no noise "
-                                     "estimate).\n"));
+                       : std::string("– with one replicate (no noise estimate).\n"));
   md << "\nFiles: history.jsonl (every evaluation), history.csv, candidates.csv, best.toml, summary.json";
   if (opt.plots) md << ", convergence.png" << (s.command == "sweep" ? ", sweep.png" : "");
   md << ".\n";

@@ -82,20 +82,20 @@ TEST(StudyFile, ShippedStudiesParse) {
   EXPECT_EQ(s4.designs.size(), 19u);  // Table 7.3
   // The ridge subset and the thesis's designs share their case folders
   // with the full S4 study (and s4_base): the same designs, operating point
-  // and fidelity settings per design.
+  // and fidelity settings per design, i.e. the parts of the read-back key
+  // (case_config in study.cpp) that a study file sets.
   auto shares_cases_with_s4 = [&](const StudySpec& sub) {
     for (const auto& d : sub.designs) {
       SCOPED_TRACE(d.name);
       const auto it =
           std::find_if(s4.designs.begin(), s4.designs.end(), [&](const auto& e) { return e.name == d.name; });
       ASSERT_NE(it, s4.designs.end());
-      const FidelitySettings a = resolve_fidelity(sub, Fidelity::fast, d.params),
-                             b = resolve_fidelity(s4, Fidelity::fast, it->params);
-      EXPECT_EQ(a.slice_width_m, b.slice_width_m);
-      EXPECT_EQ(a.window_length_s, b.window_length_s);
-      EXPECT_EQ(a.dt_s, b.dt_s);
-      EXPECT_EQ(a.stiffness_scale, b.stiffness_scale);
+      EXPECT_EQ(design::design_to_toml(d.params), design::design_to_toml(it->params));
+      EXPECT_EQ(fidelity_to_json(resolve_fidelity(sub, Fidelity::fast, d.params)),
+                fidelity_to_json(resolve_fidelity(s4, Fidelity::fast, it->params)));
     }
+    EXPECT_EQ(sub.resolved.value("operating", nlohmann::json::object()),
+              s4.resolved.value("operating", nlohmann::json::object()));
     EXPECT_EQ(sub.smooth.name, s4.smooth.name);
     // the smooth case's slice is set by the first bionic design: group 2 in all
     EXPECT_EQ(sub.designs.front().name, s4.designs.front().name);
