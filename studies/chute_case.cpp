@@ -177,6 +177,8 @@ FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
 }
 
 nlohmann::json ChuteCaseResult::to_json() const {
+  nlohmann::json retries = nlohmann::json::array();
+  for (const auto& r : step_retries) retries.push_back({{"dt_s", r.dt_s}, {"error", r.error}});
   nlohmann::json z = nlohmann::json::array();
   for (const auto& zt : zones)
     z.push_back({{"zone", zt.name},
@@ -213,7 +215,9 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"particle_steps", particle_steps},
           {"wall_s", wall_s},
           {"particle_steps_per_s", wall_s > 0 ? particle_steps / wall_s : 0.0},
-          {"seed", seed}};
+          {"seed", seed},
+          {"dt_s", dt_s},
+          {"step_retries", retries}};
 }
 
 std::array<double, 2> triangle_sw(const mesher::WallMesh& m, std::size_t t) {
@@ -247,6 +251,9 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.particle_steps = j["particle_steps"];
   r.wall_s = j["wall_s"];
   r.seed = j["seed"];
+  r.dt_s = j.value("dt_s", 0.0);
+  for (const auto& q : j.value("step_retries", nlohmann::json::array()))
+    r.step_retries.push_back({q.at("dt_s").get<double>(), q.at("error").get<std::string>()});
   for (const auto& z : j["zones"]) {
     ZoneTotals zt;
     zt.name = z["zone"];
@@ -356,8 +363,55 @@ mesher::WallMesh cached_wall_mesh(const design::Design& d, const mesher::MeshOpt
 
 }  // namespace
 
+double case_time_step(Scenario scenario, const FidelitySettings& f) {
+  // Reduced stiffness: the Hertz contact time grows as E^(-2/5), so the
+  // step grows by the same factor to keep the steps per impact (not the
+  // Rayleigh ratio, which would grow as E^(-1/2) and under-resolve impacts).
+  // The thesis's steps are 1.5 us (S3) and 1 us (S4); `fast` starts from
+  // 1.5 us for both: the S4 stream hits the hood at 0.8 m/s normal speed,
+  // gentler than S3's 2.4 m/s, so its impacts take more steps at the same
+  // step (the Hertz contact time grows as v^(-1/5)).
+  const double base = (scenario == Scenario::s3_loading || f.level == Fidelity::fast) ? 1.5e-6 : 1.0e-6;
+  return f.dt_s > 0 ? f.dt_s : base * std::pow(f.stiffness_scale, -0.4);
+}
+
+ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
+                                      const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
+                                      int max_retries, double factor, const CaseRetryLog& on_retry) {
+  FidelitySettings f_used = f;
+  std::vector<StepRetry> retries;
+  for (;;) {
+    try {
+      ChuteCaseResult r = run(f_used);
+      r.dt_s = case_time_step(scenario, f_used);
+      r.step_retries = std::move(retries);
+      return r;
+    } catch (const SimulationError& e) {
+      if (static_cast<int>(retries.size()) >= max_retries) throw;
+      const double dt = case_time_step(scenario, f_used);
+      retries.push_back({dt, e.what()});
+      f_used.dt_s = dt * factor;
+      if (on_retry) on_retry(retries.back(), f_used.dt_s);
+    }
+  }
+}
+
+namespace {
+ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const OperatingPoint& op,
+                                    const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress);
+}  // namespace
+
 ChuteCaseResult run_chute_case(const design::DesignParams& params, const OperatingPoint& op,
-                               const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress) {
+                               const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress,
+                               const CaseRetryLog& on_retry) {
+  return run_with_step_retries(
+      op.scenario, fid, [&](const FidelitySettings& f) { return run_chute_case_once(params, op, f, seed, progress); },
+      2, 0.7, on_retry);
+}
+
+namespace {
+ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const OperatingPoint& op,
+                                    const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress) {
   const auto t_start = std::chrono::steady_clock::now();
   require(fid.sim_time_s > 0, "fidelity.sim_time_s", fid.sim_time_s, "must be > 0 (s)");
   if (fid.steady_auto) {
@@ -420,15 +474,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   sp.gravity = {0, 0, -9.81};
   const double rmin = *std::min_element(op.radii_m.begin(), op.radii_m.end());
   const double t_r = dem::rayleigh_step(rmin, op.ore_density, ore.shear_modulus_pa, op.ore_poisson);
-  // Reduced stiffness: the Hertz contact time grows as E^(-2/5), so the
-  // step grows by the same factor to keep the steps per impact (not the
-  // Rayleigh ratio, which would grow as E^(-1/2) and under-resolve impacts).
-  // The thesis's steps are 1.5 us (S3) and 1 us (S4); `fast` starts from
-  // 1.5 us for both: the S4 stream hits the hood at 0.8 m/s normal speed,
-  // gentler than S3's 2.4 m/s, so its impacts take more steps at the same
-  // step (the Hertz contact time grows as v^(-1/5)).
-  const double base_dt = (s3 || fid.level == Fidelity::fast) ? 1.5e-6 : 1.0e-6;
-  sp.dt = fid.dt_s > 0 ? fid.dt_s : base_dt * std::pow(fid.stiffness_scale, -0.4);
+  sp.dt = case_time_step(op.scenario, fid);
   dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
   // Verlet skin for a fast stream: the list is rebuilt when a particle has
   // moved half the skin (at ~5.5 m/s that is every skin/2/(v dt) steps).
@@ -659,5 +705,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }
+
+}  // namespace
 
 }  // namespace bionicwear::studies

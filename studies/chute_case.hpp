@@ -143,6 +143,12 @@ struct SeriesPoint {
   std::size_t particles = 0;
 };
 
+/// One reduced-step rerun of a case that blew up.
+struct StepRetry {
+  double dt_s;        ///< the step it blew up at
+  std::string error;  ///< what the DEM reported
+};
+
 struct ChuteCaseResult {
   std::vector<ZoneTotals> zones;        ///< by zone (impact, curved, outlet, sides, texture -> by s)
   double window_s = 0;
@@ -169,6 +175,8 @@ struct ChuteCaseResult {
   std::int64_t steps = 0;
   double particle_steps = 0, wall_s = 0;
   std::uint64_t seed = 0;
+  double dt_s = 0;                      ///< the DEM step of the run kept
+  std::vector<StepRetry> step_retries;  ///< the runs that blew up before it (reduced-step reruns)
   nlohmann::json to_json() const;       ///< without series and per-triangle data
   /// Inverse of to_json() for the scalar results (series, mesh and
   /// per-triangle data stay empty).
@@ -201,11 +209,32 @@ std::array<double, 2> triangle_sw(const mesher::WallMesh& mesh, std::size_t t);
 
 /// Called now and then with (simulated time, total time, particles).
 using CaseProgress = std::function<void(double, double, std::size_t)>;
+/// Called before each reduced-step rerun with the failed run and the next step.
+using CaseRetryLog = std::function<void(const StepRetry&, double)>;
 
-/// Runs one evaluation.  Throws InputError for settings that do not fit
-/// the design, SimulationError on blow-up.
+/// The DEM step of a case: `f.dt_s`, or (0) the thesis step (S3 and every
+/// `fast` case 1.5 us, S4 slice/full 1 us) x stiffness_scale^(-2/5), the
+/// factor that keeps the steps per Hertz impact at reduced stiffness.
+double case_time_step(Scenario scenario, const FidelitySettings& f);
+
+/// Runs `run(f)`; if the DEM blows up (SimulationError: overlap above half a
+/// radius, speed above the limit), reruns with the step times `factor`, at
+/// most `max_retries` times, and rethrows the last error after that.  At
+/// `fast` the step is sized for the impacts at 1/100 stiffness; a small
+/// particle squeezed hard in a texture pocket can exceed its stability limit
+/// (docs/studies.md "Reduced-step reruns").  The result carries the step of
+/// the run kept (`dt_s`) and the runs that failed (`step_retries`).  Bad
+/// input (InputError) is never retried.
+ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
+                                      const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
+                                      int max_retries = 2, double factor = 0.7, const CaseRetryLog& on_retry = {});
+
+/// Runs one evaluation, with the reduced-step reruns above (so a study's
+/// case and an optimiser's evaluation of the same design agree).  Throws
+/// InputError for settings that do not fit the design, SimulationError when
+/// the last rerun blows up too.
 ChuteCaseResult run_chute_case(const design::DesignParams& design, const OperatingPoint& op,
                                const FidelitySettings& fid, std::uint64_t seed,
-                               const CaseProgress& progress = {});
+                               const CaseProgress& progress = {}, const CaseRetryLog& on_retry = {});
 
 }  // namespace bionicwear::studies

@@ -107,8 +107,6 @@ struct CaseRun {
   std::uint64_t seed;
   ChuteCaseResult result;
   fs::path dir;
-  std::vector<StepRetry> retries;  ///< reduced-step reruns (empty: ran at the requested step)
-  double dt_s = 0;                 ///< the step of the run kept
 };
 
 std::string series_csv(const ChuteCaseResult& r) {
@@ -318,30 +316,6 @@ int study_jobs(int requested, int cases) {
   return std::max(1, std::min(j, cases));
 }
 
-double default_case_step(Scenario scenario, const FidelitySettings& f) {
-  const double base = (scenario == Scenario::s3_loading || f.level == Fidelity::fast) ? 1.5e-6 : 1.0e-6;
-  return f.dt_s > 0 ? f.dt_s : base * std::pow(f.stiffness_scale, -0.4);
-}
-
-ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
-                                      const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
-                                      std::vector<StepRetry>& retries, FidelitySettings& f_used, int max_retries,
-                                      double factor, const std::function<void(const StepRetry&, double)>& on_retry) {
-  f_used = f;
-  retries.clear();
-  for (;;) {
-    try {
-      return run(f_used);
-    } catch (const SimulationError& e) {
-      if (static_cast<int>(retries.size()) >= max_retries) throw;
-      const double dt = default_case_step(scenario, f_used);
-      retries.push_back({dt, e.what()});
-      f_used.dt_s = dt * factor;
-      if (on_retry) on_retry(retries.back(), f_used.dt_s);
-    }
-  }
-}
-
 namespace {
 
 /// Runs (or reads back) one case.
@@ -362,9 +336,6 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
     nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
     if (!j.is_discarded() && j.value("config", nlohmann::json()) == cfg) {
       cr.result = ChuteCaseResult::from_json(j["result"]);
-      cr.dt_s = j.value("dt_s", 0.0);
-      for (const auto& r : j.value("step_retries", nlohmann::json::array()))
-        cr.retries.push_back({r.at("dt_s").get<double>(), r.at("error").get<std::string>()});
       if (!opts.quiet) fmt::print(stderr, "[{}/{}] {} {} seed {}: read back from {}\n", index, total, d.name,
                                   to_string(level), seed, rj.string());
       return cr;
@@ -378,21 +349,16 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
                 opts.progress);
   if (!opts.quiet && !(bar && bar->enabled()))  // a log file, or cases side by side
     fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
-  FidelitySettings f_used;
-  cr.result = run_with_step_retries(
-      s.scenario, f,
-      [&](const FidelitySettings& ff) {
-        return run_chute_case(d.params, s.op, ff, seed, [&](double t, double, size_t n) {
-          if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
-        });
+  cr.result = run_chute_case(
+      d.params, s.op, f, seed,
+      [&](double t, double, size_t n) {
+        if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
       },
-      cr.retries, f_used, 2, 0.7,
       [&](const StepRetry& r, double dt_next) {
         if (!opts.quiet)
           fmt::print(stderr, "[{}/{}] {} {} seed {}: blew up at dt = {:.3g} us ({}); rerunning at dt = {:.3g} us\n",
                      index, total, d.name, to_string(level), seed, r.dt_s * 1e6, r.error, dt_next * 1e6);
       });
-  cr.dt_s = default_case_step(s.scenario, f_used);
   if (bar) bar->finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
   if (!opts.quiet && !(bar && bar->enabled()))
     fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s, window {:.2f}-{:.2f} s{}\n",
@@ -407,13 +373,10 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
     for (size_t t = 0; t < depth.size(); ++t) depth[t] = cr.result.tri_wear_m3[t];
     mesher::write_vtp(cr.dir / "wall.vtp", cr.result.mesh, {{"wear_volume_m3", depth}});
   }
-  nlohmann::json retries = nlohmann::json::array();
-  for (const auto& r : cr.retries) retries.push_back({{"dt_s", r.dt_s}, {"error", r.error}});
-  // `config` is the case as requested (the read-back key); dt_s is the step
-  // of the run kept, step_retries the runs that blew up before it.
+  // `config` is the case as requested (the read-back key); the result's
+  // dt_s is the step of the run kept, step_retries the runs that blew up
+  // before it.
   nlohmann::json j = {{"config", cfg},
-                      {"dt_s", cr.dt_s},
-                      {"step_retries", retries},
                       {"result", cr.result.to_json()},
                       {"metadata", run_metadata()}};
   write_file_atomic(rj, j.dump(2));
@@ -721,15 +684,16 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   std::vector<std::string> warnings;
   nlohmann::json reduced = nlohmann::json::array();
   for (const CaseRun& r : runs) {
-    if (r.retries.empty()) continue;
+    const auto& retries = r.result.step_retries;
+    if (retries.empty()) continue;
     reduced.push_back({{"case", r.dir.filename().string()},
-                       {"dt_s", r.dt_s},
-                       {"blew_up_at_dt_s", r.retries.front().dt_s},
-                       {"error", r.retries.front().error}});
+                       {"dt_s", r.result.dt_s},
+                       {"blew_up_at_dt_s", retries.front().dt_s},
+                       {"error", retries.front().error}});
     warnings.push_back(fmt::format("{} {} seed {} blew up at dt = {:.3g} us and ran at dt = {:.3g} us: its wear "
                                    "carries the step's effect next to cases at the default step (docs/studies.md, "
                                    "\"Reduced-step reruns\")",
-                                   r.design, to_string(r.level), r.seed, r.retries.front().dt_s * 1e6, r.dt_s * 1e6));
+                                   r.design, to_string(r.level), r.seed, retries.front().dt_s * 1e6, r.result.dt_s * 1e6));
   }
   // STL of every design (closed liner solid, CGAL-checked).
   if (s.write_stl) {

@@ -60,30 +60,6 @@ StudySpec study_from_toml_text(const std::string& text, const std::filesystem::p
 /// the design's texture period.
 FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const design::DesignParams& d);
 
-/// The time step run_chute_case uses for `f` when f.dt_s is 0 (the same
-/// expression: thesis step x stiffness_scale^(-2/5)).
-/// TODO(next model change): move into chute_case and report dt in the result.
-double default_case_step(Scenario scenario, const FidelitySettings& f);
-
-/// One reduced-step rerun of a case that blew up.
-struct StepRetry {
-  double dt_s;        ///< the step it blew up at
-  std::string error;  ///< what the DEM reported
-};
-
-/// Runs `run(f)`; if the DEM blows up (SimulationError: overlap above half a
-/// radius, speed above the limit), reruns with the step times `factor`, at
-/// most `max_retries` times, and rethrows the last error after that.  At
-/// `fast` the step is sized for the impacts at 1/100 stiffness; a small
-/// particle squeezed hard in a texture pocket can exceed its stability limit
-/// (docs/studies.md "Reduced-step reruns").  `retries` lists the attempts
-/// that failed; `f_used` the settings of the run that succeeded.
-ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
-                                      const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
-                                      std::vector<StepRetry>& retries, FidelitySettings& f_used,
-                                      int max_retries = 2, double factor = 0.7,
-                                      const std::function<void(const StepRetry&, double)>& on_retry = {});
-
 struct StudyOptions {
   bool progress = false;   ///< force the progress line (default: only on a TTY)
   bool quiet = false;

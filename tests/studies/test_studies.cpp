@@ -447,7 +447,7 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
   // most twice; other errors are not retried.
   const FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
   const double dt0 = 1.5e-6 * std::pow(0.01, -0.4);
-  EXPECT_DOUBLE_EQ(default_case_step(Scenario::s3_loading, f), dt0);
+  EXPECT_DOUBLE_EQ(case_time_step(Scenario::s3_loading, f), dt0);
   std::vector<double> seen;
   auto blow_up_until = [&](int fails) {
     return [&seen, fails](const FidelitySettings& ff) {
@@ -458,28 +458,31 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
       return r;
     };
   };
-  std::vector<StepRetry> retries;
-  FidelitySettings used;
-  const ChuteCaseResult r = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(2), retries, used);
+  const ChuteCaseResult r = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(2));
   EXPECT_EQ(r.archard_m3, 1e-12);
   ASSERT_EQ(seen.size(), 3u);
   EXPECT_EQ(seen[0], 0.0);  // the first run at the default step
   EXPECT_NEAR(seen[1], 0.7 * dt0, 1e-18);
   EXPECT_NEAR(seen[2], 0.49 * dt0, 1e-18);
-  ASSERT_EQ(retries.size(), 2u);
-  EXPECT_NEAR(retries[0].dt_s, dt0, 1e-18);
-  EXPECT_NEAR(retries[1].dt_s, 0.7 * dt0, 1e-18);
-  EXPECT_NE(retries[0].error.find("overlap"), std::string::npos);
-  EXPECT_NEAR(used.dt_s, 0.49 * dt0, 1e-18);
+  ASSERT_EQ(r.step_retries.size(), 2u);
+  EXPECT_NEAR(r.step_retries[0].dt_s, dt0, 1e-18);
+  EXPECT_NEAR(r.step_retries[1].dt_s, 0.7 * dt0, 1e-18);
+  EXPECT_NE(r.step_retries[0].error.find("overlap"), std::string::npos);
+  EXPECT_NEAR(r.dt_s, 0.49 * dt0, 1e-18);
+  // ... and says so in its JSON (result.json, the optimiser's history).
+  const ChuteCaseResult back = ChuteCaseResult::from_json(r.to_json());
+  ASSERT_EQ(back.step_retries.size(), 2u);
+  EXPECT_EQ(back.step_retries[1].error, r.step_retries[1].error);
+  EXPECT_EQ(back.dt_s, r.dt_s);
   // A case that runs clean is not rerun.
   seen.clear();
-  run_with_step_retries(Scenario::s3_loading, f, blow_up_until(0), retries, used);
+  const ChuteCaseResult clean = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(0));
   EXPECT_EQ(seen.size(), 1u);
-  EXPECT_TRUE(retries.empty());
-  EXPECT_EQ(used.dt_s, 0.0);
+  EXPECT_TRUE(clean.step_retries.empty());
+  EXPECT_DOUBLE_EQ(clean.dt_s, dt0);
   // Three blow-ups: the third error is rethrown.
   seen.clear();
-  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, blow_up_until(3), retries, used), SimulationError);
+  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, blow_up_until(3)), SimulationError);
   EXPECT_EQ(seen.size(), 3u);
   // Bad input is not a blow-up: no rerun.
   seen.clear();
@@ -487,6 +490,6 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
     seen.push_back(ff.dt_s);
     throw InputError("fidelity.dt_s: bad");
   };
-  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, bad, retries, used), InputError);
+  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, bad), InputError);
   EXPECT_EQ(seen.size(), 1u);
 }
