@@ -127,7 +127,7 @@ BenchResult run_drum_bench(const BenchOptions& o) {
   sys.run_steps(200);  // rotation started; let the first rebuilds happen
   BenchResult res;
   res.setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const int64_t rb0 = sys.rebuild_count();
+  const int64_t rb0 = sys.rebuild_count(), wr0 = sys.wall_refresh_count();
   const auto t1 = std::chrono::steady_clock::now();
   const double c1 = cpu_seconds();
   double pc = 0, wc = 0;
@@ -149,6 +149,7 @@ BenchResult run_drum_bench(const BenchOptions& o) {
   res.wall_contacts_per_particle = wc / nchunks / res.particles;
   res.bytes_per_particle = static_cast<double>(sys.memory_bytes()) / res.particles;
   res.rebuilds = sys.rebuild_count() - rb0;
+  res.wall_refreshes = sys.wall_refresh_count() - wr0;
   for (double x : sys.walls()[0].wear.archard_m3) res.wear_m3 += x;
   return res;
 }

@@ -26,7 +26,8 @@ struct BenchResult {
   double wall_contacts_per_particle = 0;
   double bytes_per_particle = 0;
   double setup_seconds = 0;
-  int64_t rebuilds = 0;
+  int64_t rebuilds = 0;        ///< pair-list rebuilds in the timed block
+  int64_t wall_refreshes = 0;  ///< wall-candidate refreshes in the timed block
   double wear_m3 = 0;
 };
 

@@ -58,6 +58,7 @@ size_t System::add_particle(const ParticleInit& p) {
   f_.push_back(params_.gravity * m + p.body_force);
   t_.push_back({});
   x0_.push_back(p.position);
+  xw0_.push_back(p.position);
   bf_.push_back(p.body_force);
   r_.push_back(p.radius);
   m_.push_back(m);
@@ -78,7 +79,7 @@ size_t System::add_particle(const ParticleInit& p) {
 }
 
 void System::reserve(size_t n) {
-  for (auto* v : {&x_, &v_, &w_, &f_, &t_, &x0_, &bf_}) v->reserve(n);
+  for (auto* v : {&x_, &v_, &w_, &f_, &t_, &x0_, &xw0_, &bf_}) v->reserve(n);
   for (auto* v : {&r_, &m_, &inv_m_, &inv_i_}) v->reserve(n);
   mat_.reserve(n);
   id_.reserve(n);
@@ -141,7 +142,7 @@ void System::remove_particles(const std::vector<char>& remove) {
     for (size_t k = 0; k < new2old.size(); ++k) vec[k] = vec[new2old[k]];
     vec.resize(new2old.size());
   };
-  compact(x_); compact(v_); compact(w_); compact(f_); compact(t_); compact(x0_); compact(bf_);
+  compact(x_); compact(v_); compact(w_); compact(f_); compact(t_); compact(x0_); compact(xw0_); compact(bf_);
   compact(r_); compact(m_); compact(inv_m_); compact(inv_i_); compact(mat_); compact(id_); compact(flags_);
   compact(ns_); compact(flag_);
   for (size_t k = 0; k < new2old.size(); ++k)
@@ -180,7 +181,7 @@ void System::permute(const std::vector<uint32_t>& new2old) {
     auto tmp = vec;
     for (size_t k = 0; k < n; ++k) vec[k] = tmp[new2old[k]];
   };
-  perm(x_); perm(v_); perm(w_); perm(f_); perm(t_); perm(x0_); perm(bf_);
+  perm(x_); perm(v_); perm(w_); perm(f_); perm(t_); perm(x0_); perm(xw0_); perm(bf_);
   perm(r_); perm(m_); perm(inv_m_); perm(inv_i_); perm(mat_); perm(id_); perm(flags_);
   perm(ns_); perm(flag_);
   {
@@ -218,7 +219,8 @@ void System::permute(const std::vector<uint32_t>& new2old) {
 
 // ---------------------------------------------------------------------------
 // Neighbour list, wall candidates.
-void System::rebuild(bool reorder) {
+void System::rebuild(bool reorder, bool walls) {
+  if (reorder && !walls) throw std::logic_error("System::rebuild: a re-sort needs the wall candidates rebuilt");
   const size_t n = size();
   const double rmax = std::max(max_radius(), 1e-12);
   if (skin_ <= 0 && (params_.skin > 0 || n > 0)) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
@@ -424,7 +426,13 @@ void System::rebuild(bool reorder) {
   pf_.resize(np);
   ti_.resize(np);
   tj_.resize(np);
+  // A pair that carries tangential history was touching at the last step;
+  // flag it so that compute_forces clears the history if it has separated
+  // now.  (Unflagged, a pair that separated right at a rebuild kept its
+  // spring and met again with it: results depended on the rebuild timing.)
   nb_touch_.assign(np, 0);
+  for (size_t k = 0; k < np; ++k)
+    if (nb_xi_[k].x != 0 || nb_xi_[k].y != 0 || nb_xi_[k].z != 0) nb_touch_[k] = 1;
   // reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i
   rev_start_.assign(n + 1, 0);
   for (size_t k = 0; k < np; ++k) ++rev_start_[nb_j_[k] + 1];
@@ -436,7 +444,15 @@ void System::rebuild(bool reorder) {
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) rev_k_[fill[nb_j_[k]]++] = k;
   }
 
-  // --- wall candidates ---
+  if (walls) refresh_wall_candidates();
+  x0_ = x_;
+  shift_u_ = Vec3{};
+  need_rebuild_ = false;
+}
+
+void System::refresh_wall_candidates() {
+  const size_t n = size();
+  ++wall_refreshes_;
   wc_start_.assign(n + 1, 0);
   wc_tri_.clear();
   wc_wall_.clear();
@@ -491,9 +507,8 @@ void System::rebuild(bool reorder) {
       wc_shift_.insert(wc_shift_.end(), tshift[static_cast<size_t>(t)].begin(), tshift[static_cast<size_t>(t)].end());
     }
   }
-  x0_ = x_;
+  xw0_ = x_;
   wall_travel_ = 0;
-  need_rebuild_ = false;
 }
 
 std::vector<std::pair<uint32_t, uint32_t>> System::neighbor_pairs() {
@@ -894,11 +909,17 @@ void System::run_steps(int64_t nsteps) {
   for (const auto& w : walls_) wall_speed = std::max(wall_speed, w.max_point_speed());
   for (int64_t s = 0; s < nsteps; ++s) {
     const size_t n = size();
-    double maxd2 = 0;
+    // maxd2: displacement relative to the common shift (pair list);
+    // maxw2: absolute displacement (wall candidates); lo/hi: the box of
+    // the displacements, whose centre is the next step's shift estimate.
+    double maxd2 = 0, maxw2 = 0;
+    double lx = 1e300, ly = 1e300, lz = 1e300, hx = -1e300, hy = -1e300, hz = -1e300;
+    const Vec3 u = shift_u_;
     int bad = 0;
     int64_t sfix[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     int64_t scnt[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-#pragma omp parallel for schedule(static) reduction(max : maxd2, bad) if (n >= params_.parallel_min)
+#pragma omp parallel for schedule(static) reduction(max : maxd2, maxw2, bad, hx, hy, hz) \
+    reduction(min : lx, ly, lz) if (n >= params_.parallel_min)
     for (size_t i = 0; i < n; ++i) {
       Vec3 v = v_[i] + f_[i] * (inv_m_[i] * hdt);
       const uint8_t fl = flags_[i];
@@ -925,17 +946,28 @@ void System::run_steps(int64_t nsteps) {
         if (x[pa] < plo) {
           x[pa] += L;
           x0_[i][pa] += L;
+          xw0_[i][pa] += L;
           if (i < wrap_.size()) --wrap_[i];
         } else if (x[pa] >= phi) {
           x[pa] -= L;
           x0_[i][pa] -= L;
+          xw0_[i][pa] -= L;
           if (i < wrap_.size()) ++wrap_[i];
         }
       }
       x_[i] = x;
-      const double d2 = norm2(x - x0_[i]);
+      const Vec3 dx = x - x0_[i];
+      const double d2 = norm2(dx - u);
       if (d2 > maxd2) maxd2 = d2;
-      if (!(d2 < 1e300)) {  // NaN
+      lx = std::min(lx, dx.x);
+      ly = std::min(ly, dx.y);
+      lz = std::min(lz, dx.z);
+      hx = std::max(hx, dx.x);
+      hy = std::max(hy, dx.y);
+      hz = std::max(hz, dx.z);
+      const double w2 = norm2(x - xw0_[i]);
+      if (w2 > maxw2) maxw2 = w2;
+      if (!(w2 < 1e300) || !(d2 < 1e300)) {  // NaN
         flag_[i] = 1;
         bad = 1;
       }
@@ -954,7 +986,16 @@ void System::run_steps(int64_t nsteps) {
     if (wall_moving) wall_travel_ += wall_speed * dt;
     if (bad) check_blowup();
     const bool reorder = params_.reorder_every > 0 && step_ % params_.reorder_every == 0;
-    if (reorder || need_rebuild_ || std::sqrt(maxd2) + wall_travel_ > 0.5 * skin_) rebuild(reorder);
+    if (n > 0) shift_u_ = Vec3{0.5 * (lx + hx), 0.5 * (ly + hy), 0.5 * (lz + hz)};
+    // A pair not in the list was at least skin apart (surface to surface)
+    // and its distance has shrunk by at most |dx_i - dx_j| <= 2 max |dx - u|;
+    // a triangle not among a particle's candidates was at least skin away
+    // and has come closer by at most |x - xw0| + the wall's travel.
+    const bool full = reorder || need_rebuild_;
+    const bool pairs = full || 2 * std::sqrt(maxd2) > skin_;
+    const bool walls = full || std::sqrt(maxw2) + wall_travel_ > skin_;
+    if (pairs) rebuild(reorder, walls);
+    else if (walls) refresh_wall_candidates();
     bad = compute_forces(true);
     if (bad) check_blowup();
   }
@@ -1058,6 +1099,7 @@ void System::load(std::istream& in) {
   getv(in, sensor_count_);
   const size_t n = x_.size();
   x0_ = x_;
+  xw0_ = x_;
   flag_.assign(n, 0);
   // Saved history becomes the "old list" imported by the next rebuild.
   nb_start_.assign(n + 1, 0);
@@ -1076,7 +1118,7 @@ void System::load(std::istream& in) {
 
 size_t System::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
+  return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(xw0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
          b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
          b(rev_k_) + b(nb_xi_) + b(pf_) + b(ti_) + b(tj_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
          b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(packed_) + b(flag_);

@@ -135,7 +135,12 @@ class System {
   void force_rebuild() { need_rebuild_ = true; }
   /// Neighbour list (half list, i<j) for tests: pairs within r_i + r_j + skin.
   std::vector<std::pair<uint32_t, uint32_t>> neighbor_pairs();
+  /// Pair-list rebuilds so far (each also refreshes the wall candidates
+  /// when a particle could have reached an unlisted triangle, or after a
+  /// particle was added or removed or the particles were re-sorted).
   int64_t rebuild_count() const { return rebuilds_; }
+  /// Wall-candidate refreshes so far (with or without a pair rebuild).
+  int64_t wall_refresh_count() const { return wall_refreshes_; }
   /// Particle-particle pairs in the current list (for bench statistics).
   size_t neighbor_count() const { return nb_j_.size(); }
 
@@ -156,7 +161,12 @@ class System {
   std::mt19937_64& rng() { return rng_; }
 
  private:
-  void rebuild(bool reorder = false);
+  /// Pair list (and, with `walls`, the wall candidates).  `reorder` re-sorts
+  /// the particles first, which changes their indices: it needs `walls`.
+  void rebuild(bool reorder = false, bool walls = true);
+  /// Wall candidates of every particle within r_i + skin (periodic images
+  /// included); valid while |x - xw0| + wall travel < skin.
+  void refresh_wall_candidates();
   void permute(const std::vector<uint32_t>& new2old);
   /// Forces at the current positions; with `kick` also the second half
   /// kick.  Returns nonzero when a particle was flagged (blow-up).
@@ -176,10 +186,18 @@ class System {
   int64_t rebuilds_ = 0;
   double skin_ = 0;
   double bins_reach_ = 0;   ///< reach the wall triangle bins were built for
-  double wall_travel_ = 0;  ///< bound of wall displacement since the last rebuild
+  double wall_travel_ = 0;  ///< bound of wall displacement since the last wall-candidate refresh
+  int64_t wall_refreshes_ = 0;
+  /// Estimate of the common displacement of the particles since the pair
+  /// rebuild (centre of the last step's displacement box).  The pair list
+  /// stays valid while 2 max_i |x_i - x0_i - shift_u_| < skin: pair
+  /// distances change by relative displacements only, so a stream moving
+  /// as a whole needs fewer rebuilds than the bound 2 max |x_i - x0_i|.
+  Vec3 shift_u_{};
 
   // particles (SoA)
   std::vector<Vec3> x_, v_, w_, f_, t_, x0_, bf_;
+  std::vector<Vec3> xw0_;  ///< positions at the last wall-candidate refresh
   std::vector<double> r_, m_, inv_m_, inv_i_;
   std::vector<int> mat_;
   std::vector<uint64_t> id_;
@@ -195,10 +213,10 @@ class System {
   std::vector<uint32_t> wc_start_, wc_tri_;
   std::vector<uint16_t> wc_wall_;
   /// Periodic image of each candidate: the triangle was found from the
-  /// particle's position at the rebuild shifted by wc_shift_ periods along
+  /// particle's position at the refresh shifted by wc_shift_ periods along
   /// the periodic axis (0: the particle itself; +-1: it straddles a boundary).
   std::vector<int8_t> wc_shift_;
-  /// Periods the particle wrapped by since the rebuild (its candidates were
+  /// Periods the particle wrapped by since the refresh (its candidates were
   /// found at x + wrap_ * L): keeps the wall candidates valid across a wrap.
   std::vector<int8_t> wrap_;
   // cell list scratch

@@ -36,6 +36,7 @@ void add_bench_command(CLI::App& app) {
                         {"wall_contacts_per_particle", r.wall_contacts_per_particle},
                         {"bytes_per_particle", r.bytes_per_particle},
                         {"rebuilds", r.rebuilds},
+                        {"wall_refreshes", r.wall_refreshes},
                         {"setup_seconds", r.setup_seconds},
                         {"wear_m3", r.wear_m3},
                         {"metadata", run_metadata()}};
@@ -53,7 +54,7 @@ void add_bench_command(CLI::App& app) {
     fmt::print("  contacts/particle      {:.2f} particle-particle, {:.3f} wall\n", r.contacts_per_particle,
                r.wall_contacts_per_particle);
     fmt::print("  memory                 {:.0f} bytes/particle\n", r.bytes_per_particle);
-    fmt::print("  list rebuilds          {}\n", r.rebuilds);
+    fmt::print("  list rebuilds          {} pair lists, {} wall-candidate refreshes\n", r.rebuilds, r.wall_refreshes);
   });
 }
 

@@ -382,6 +382,50 @@ TEST(Neighbors, AgreeWithBruteForce) {
   }
 }
 
+TEST(Neighbors, ListStaysCompleteWhileTheParticlesDriftAsAWhole) {
+  // A chute stream: the whole cloud drifts at 3 m/s, with relative speeds
+  // of a few 0.1 m/s.  Pair distances change by the relative motion only,
+  // so the pair list is rebuilt for that; the wall candidates follow the
+  // absolute motion.  Every touching pair must be in the list at all times.
+  SimParams sp;
+  sp.gravity = {0, 0, 0};
+  sp.dt = 1e-6;
+  sp.skin = 0.5e-3;
+  System s(ore_steel(0.5, 0.3), sp);
+  s.add_wall(Wall("box", make_box({-0.06, -0.06, -0.06}, {0.06, 0.06, 0.06}, 10e-3, true), 1));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> j(-1, 1);
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b)
+      for (int c = 0; c < 8; ++c) {
+        ParticleInit p;
+        p.radius = (a + b + c) % 2 ? 1.5e-3 : 2e-3;
+        p.position = {-0.015 + 4.05e-3 * a, -0.015 + 4.05e-3 * b, -0.015 + 4.05e-3 * c};
+        p.velocity = {3.0 + 0.4 * j(rng), 0.4 * j(rng), -0.5 + 0.4 * j(rng)};
+        s.add_particle(p);
+      }
+  int touching_checked = 0;
+  for (int k = 0; k < 400; ++k) {
+    s.run_steps(10);
+    const auto list = s.neighbor_pairs();
+    const std::set<std::pair<uint32_t, uint32_t>> in(list.begin(), list.end());
+    for (uint32_t i = 0; i < s.size(); ++i)
+      for (uint32_t q = i + 1; q < s.size(); ++q) {
+        const double c = s.radius(i) + s.radius(q);
+        if (norm2(s.position(i) - s.position(q)) >= c * c) continue;
+        ++touching_checked;
+        EXPECT_TRUE(in.count({i, q})) << "touching pair " << i << "-" << q << " missing after " << (k + 1) * 10
+                                      << " steps";
+      }
+  }
+  EXPECT_GT(touching_checked, 100) << touching_checked;
+  // 12 mm of drift: >= 24 wall refreshes at a 0.5 mm skin; the bound
+  // 2 max |dx| < skin would have rebuilt the pairs every ~70 steps (> 55).
+  EXPECT_GE(s.wall_refresh_count(), 24);
+  EXPECT_LT(s.rebuild_count(), 25) << s.rebuild_count() << " rebuilds, " << s.wall_refresh_count() << " wall refreshes";
+  EXPECT_EQ(s.last_totals().wall_contacts, 0);
+}
+
 namespace {
 // A small pile: lattice of particles falling into a box, with wear on.
 System pile(int nx) {
@@ -426,6 +470,26 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults) {
   omp_set_num_threads(saved);
   EXPECT_GT(sum(a.walls()[0].wear.archard_m3), 0.0);
   EXPECT_GT(a.last_totals().pair_contacts, 0);
+  EXPECT_TRUE(same_state(a, b));
+}
+
+TEST(Determinism, ResultsDoNotDependOnWhenTheListsAreRebuilt) {
+  // The lists only decide which pairs and triangles are tested, so a run
+  // that rebuilds them every step must give the same state to the last bit.
+  // (Until session 6 a pair that separated right at a rebuild kept its
+  // tangential spring and met again with it.)
+  System a = pile(5);
+  a.run_steps(25000);  // 50 ms: the pile has landed and settles
+  System b = pile(5);
+  for (int k = 0; k < 25000 / 7; ++k) {  // rebuilt every 7 steps
+    b.force_rebuild();
+    b.run_steps(7);
+  }
+  b.run_steps(25000 % 7);
+  EXPECT_GE(b.rebuild_count(), 25000 / 7);
+  EXPECT_LT(a.rebuild_count(), b.rebuild_count() / 2);
+  EXPECT_GT(a.last_totals().pair_contacts, 20);
+  EXPECT_GT(sum(a.walls()[0].wear.archard_m3), 0.0);
   EXPECT_TRUE(same_state(a, b));
 }
 
