@@ -407,7 +407,12 @@ void System::rebuild(bool reorder, bool walls) {
       std::copy(tj[static_cast<size_t>(t)].begin(), tj[static_cast<size_t>(t)].end(),
                 nb_j_.begin() + nb_start_[tfirst[static_cast<size_t>(t)]]);
   nb_xi_.assign(np, Vec3{});
-  // import history from the old list (same indices)
+  // Import history from the old list (same indices).  A pair that carries
+  // tangential history was touching at the last step: it is flagged, so
+  // that compute_forces clears the history if it has separated now.
+  // (Unflagged, a pair that separated right at a rebuild kept its spring
+  // and met again with it: results depended on the rebuild timing.)
+  nb_touch_.assign(np, 0);
   if (!old_start.empty()) {
 #pragma omp parallel for schedule(static) if (n >= params_.parallel_min)
     for (size_t i = 0; i < n; ++i) {
@@ -416,7 +421,10 @@ void System::rebuild(bool reorder, bool walls) {
       const uint32_t* oe = old_j.data() + old_start[i + 1];
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
         const uint32_t* it = std::lower_bound(ob, oe, nb_j_[k]);
-        if (it != oe && *it == nb_j_[k]) nb_xi_[k] = old_xi[static_cast<size_t>(it - old_j.data())];
+        if (it == oe || *it != nb_j_[k]) continue;
+        const Vec3 xi = old_xi[static_cast<size_t>(it - old_j.data())];
+        nb_xi_[k] = xi;
+        nb_touch_[k] = xi.x != 0 || xi.y != 0 || xi.z != 0;
       }
     }
   }
@@ -426,13 +434,6 @@ void System::rebuild(bool reorder, bool walls) {
   pf_.resize(np);
   ti_.resize(np);
   tj_.resize(np);
-  // A pair that carries tangential history was touching at the last step;
-  // flag it so that compute_forces clears the history if it has separated
-  // now.  (Unflagged, a pair that separated right at a rebuild kept its
-  // spring and met again with it: results depended on the rebuild timing.)
-  nb_touch_.assign(np, 0);
-  for (size_t k = 0; k < np; ++k)
-    if (nb_xi_[k].x != 0 || nb_xi_[k].y != 0 || nb_xi_[k].z != 0) nb_touch_[k] = 1;
   // reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i
   rev_start_.assign(n + 1, 0);
   for (size_t k = 0; k < np; ++k) ++rev_start_[nb_j_[k] + 1];
