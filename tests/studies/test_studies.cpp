@@ -66,14 +66,19 @@ const char* kHead =
 }  // namespace
 
 TEST(StudyFile, ShippedStudiesParse) {
-  for (const char* f : {"default.toml", "s3_base.toml", "s4_base.toml", "s3_sensitivity.toml", "s4_sensitivity.toml",
-                        "s3_sensitivity_b0.toml", "validation_s3.toml", "s4_inlet_5p12.toml",
-                        "s4_sensitivity_ridges.toml", "s4_thesis_designs.toml"}) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kStudies)) {
+    const std::string f = e.path().filename().string();
+    // every study file shipped (the optimisations' have their own test;
+    // tmp_* are a session's scratch studies, ignored by git)
+    if (e.path().extension() != ".toml" || f.rfind("opt_", 0) == 0 || f.rfind("tmp_", 0) == 0) continue;
     SCOPED_TRACE(f);
-    const StudySpec s = load_study(kStudies / f);
+    ++n;
+    const StudySpec s = load_study(e.path());
     EXPECT_FALSE(s.designs.empty());
     EXPECT_FALSE(s.seeds.empty());
   }
+  EXPECT_GE(n, 11);
   // The command line's --fidelity overrides the file's level.
   EXPECT_EQ(load_study(kStudies / "s3_base.toml", Fidelity::slice).fidelity, Fidelity::slice);
   const StudySpec s = load_study(kStudies / "s3_sensitivity.toml");
@@ -110,6 +115,10 @@ TEST(StudyFile, ShippedStudiesParse) {
   const StudySpec base = load_study(kStudies / "s4_base.toml");
   EXPECT_EQ(base.seeds, best.seeds);
   shares_cases_with_s4(base);
+  // the fidelity ladder's fast level is s4_base's seed 1
+  const StudySpec ladder = load_study(kStudies / "validation_s4.toml");
+  shares_cases_with_s4(ladder);
+  EXPECT_EQ(ladder.seeds.front(), base.seeds.front());
 }
 
 TEST(SteadyState, DetectsTheEndOfFillingAndRejectsAChokingChute) {
