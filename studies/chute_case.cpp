@@ -215,6 +215,9 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"particle_steps", particle_steps},
           {"wall_s", wall_s},
           {"particle_steps_per_s", wall_s > 0 ? particle_steps / wall_s : 0.0},
+          {"rebuilds", rebuilds},
+          {"wall_refreshes", wall_refreshes},
+          {"list_inserts", list_inserts},
           {"seed", seed},
           {"dt_s", dt_s},
           {"step_retries", retries}};
@@ -250,6 +253,9 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.steps = j["steps"];
   r.particle_steps = j["particle_steps"];
   r.wall_s = j["wall_s"];
+  r.rebuilds = j.value("rebuilds", std::int64_t{0});
+  r.wall_refreshes = j.value("wall_refreshes", std::int64_t{0});
+  r.list_inserts = j.value("list_inserts", std::int64_t{0});
   r.seed = j["seed"];
   r.dt_s = j.value("dt_s", 0.0);
   for (const auto& q : j.value("step_retries", nlohmann::json::array()))
@@ -702,6 +708,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
       if (b.second > 0) res.max_depth_rate_m_s = std::max(res.max_depth_rate_m_s, b.first / b.second / res.window_s);
   }
   res.feed_rate_kg_s = feeder.inserted() / sys.time();
+  res.rebuilds = sys.rebuild_count();
+  res.wall_refreshes = sys.wall_refresh_count();
+  res.list_inserts = sys.list_insert_count();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }

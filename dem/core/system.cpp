@@ -74,7 +74,14 @@ size_t System::add_particle(const ParticleInit& p) {
   // an empty list (otherwise the size mismatch dropped every tangential
   // spring each time a factory inserted particles).
   if (nb_start_.size() == x_.size()) nb_start_.push_back(nb_start_.back());
-  need_rebuild_ = true;
+  // While the lists are otherwise valid, the particle is listed at the end
+  // of the next step without a rebuild (list_new_particles), at a reference
+  // position that puts its displacement at the common shift; a particle
+  // larger than any at the last rebuild needs new cells and wall bins.
+  if (need_rebuild_ || nb_start_.size() != x_.size() + 1 || p.radius > list_rmax_)
+    need_rebuild_ = true;
+  else
+    x0_.back() = p.position - shift_u_;
   return x_.size() - 1;
 }
 
@@ -133,9 +140,15 @@ void System::remove_particles(const std::vector<char>& remove) {
   for (size_t i = 0; i < n; ++i)
     if (!remove[i]) new2old.push_back(static_cast<uint32_t>(i));
   if (new2old.size() == n) return;
+  // With valid lists the remaining particles keep them (dropping a particle
+  // leaves every other pair's bound intact): translated, no rebuild.
+  const bool keep = !need_rebuild_ && listed_n_ == n && nb_start_.size() == n + 1 && wc_start_.size() == n + 1 &&
+                    nb_touch_.size() == nb_j_.size() && wrap_.size() == n;
   // Old neighbour history keyed by old indices (kept for the import).
   std::vector<uint32_t> old_start = nb_start_, old_j = nb_j_;
   std::vector<Vec3> old_xi = nb_xi_;
+  std::vector<uint8_t> old_touch = nb_touch_;
+  if (old_touch.size() != old_j.size()) old_touch.assign(old_j.size(), 0);
   std::vector<uint32_t> old2new(n, UINT32_MAX);
   for (size_t k = 0; k < new2old.size(); ++k) old2new[new2old[k]] = static_cast<uint32_t>(k);
   auto compact = [&](auto& vec) {
@@ -152,6 +165,7 @@ void System::remove_particles(const std::vector<char>& remove) {
   // Translate the old list to new indices, dropping removed particles.
   std::vector<uint32_t> ns(new2old.size() + 1, 0), nj;
   std::vector<Vec3> nxi;
+  std::vector<uint8_t> ntouch;
   if (!old_start.empty()) {
     for (size_t k = 0; k < new2old.size(); ++k) {
       const uint32_t oi = new2old[k];
@@ -160,14 +174,45 @@ void System::remove_particles(const std::vector<char>& remove) {
         if (nj_ == UINT32_MAX) continue;
         nj.push_back(nj_);
         nxi.push_back(old_xi[q]);
+        ntouch.push_back(old_touch[q]);
       }
       ns[k + 1] = static_cast<uint32_t>(nj.size());
     }
     nb_start_ = std::move(ns);
     nb_j_ = std::move(nj);
     nb_xi_ = std::move(nxi);
+    nb_touch_ = std::move(ntouch);
   }
-  need_rebuild_ = true;
+  if (!keep) {
+    need_rebuild_ = true;
+    return;
+  }
+  const size_t m = new2old.size();
+  pf_.resize(nb_j_.size());
+  ti_.resize(nb_j_.size());
+  tj_.resize(nb_j_.size());
+  build_reverse_index();
+  std::vector<uint32_t> ws(m + 1, 0), wt;
+  std::vector<uint16_t> ww;
+  std::vector<int8_t> wsh;
+  wt.reserve(wc_tri_.size());
+  ww.reserve(wc_tri_.size());
+  wsh.reserve(wc_tri_.size());
+  for (size_t k = 0; k < m; ++k) {
+    const uint32_t oi = new2old[k];
+    for (uint32_t q = wc_start_[oi]; q < wc_start_[oi + 1]; ++q) {
+      wt.push_back(wc_tri_[q]);
+      ww.push_back(wc_wall_[q]);
+      wsh.push_back(wc_shift_[q]);
+    }
+    ws[k + 1] = static_cast<uint32_t>(wt.size());
+  }
+  wc_start_ = std::move(ws);
+  wc_tri_ = std::move(wt);
+  wc_wall_ = std::move(ww);
+  wc_shift_ = std::move(wsh);
+  compact(wrap_);
+  listed_n_ = m;
 }
 
 // Spatial re-sort: particle k of the new order is new2old[k] of the old.
@@ -222,6 +267,7 @@ void System::permute(const std::vector<uint32_t>& new2old) {
 void System::rebuild(bool reorder, bool walls) {
   if (reorder && !walls) throw std::logic_error("System::rebuild: a re-sort needs the wall candidates rebuilt");
   const size_t n = size();
+  if (wc_start_.size() != n + 1) walls = true;  // particles added since the last refresh have none
   const double rmax = std::max(max_radius(), 1e-12);
   if (skin_ <= 0 && (params_.skin > 0 || n > 0)) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
   // Triangle bins sized for the largest query reach; rebuilt when a larger
@@ -434,21 +480,101 @@ void System::rebuild(bool reorder, bool walls) {
   pf_.resize(np);
   ti_.resize(np);
   tj_.resize(np);
-  // reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i
-  rev_start_.assign(n + 1, 0);
-  for (size_t k = 0; k < np; ++k) ++rev_start_[nb_j_[k] + 1];
-  for (size_t i = 0; i < n; ++i) rev_start_[i + 1] += rev_start_[i];
-  rev_k_.resize(np);
-  {
-    std::vector<uint32_t> fill(rev_start_.begin(), rev_start_.end() - 1);
-    for (size_t i = 0; i < n; ++i)
-      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) rev_k_[fill[nb_j_[k]]++] = k;
-  }
+  build_reverse_index();
 
   if (walls) refresh_wall_candidates();
   x0_ = x_;
   shift_u_ = Vec3{};
   need_rebuild_ = false;
+  listed_n_ = n;
+  list_rmax_ = n ? rmax : 0;
+}
+
+// Reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i.
+void System::build_reverse_index() {
+  const size_t n = size();
+  const size_t np = nb_j_.size();
+  rev_start_.assign(n + 1, 0);
+  for (size_t k = 0; k < np; ++k) ++rev_start_[nb_j_[k] + 1];
+  for (size_t i = 0; i < n; ++i) rev_start_[i + 1] += rev_start_[i];
+  rev_k_.resize(np);
+  std::vector<uint32_t> fill(rev_start_.begin(), rev_start_.end() - 1);
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) rev_k_[fill[nb_j_[k]]++] = k;
+}
+
+// A particle added since the last list build has its reference position x0
+// at its insertion position less the common shift.  The pair bound (a pair
+// not listed was at least skin apart in the reference positions; distances
+// change by at most 2 max |x - x0 - u|) then holds for it as for the others
+// if every particle within r_i + r_j + skin of it in the reference
+// positions is listed with it.  It has the largest index, so its pairs go
+// to the end of the other particles' (ascending) lists: the lists, and with
+// them the force sums, are what a rebuild would give, less pairs that do
+// not touch.
+void System::list_new_particles(bool walls) {
+  const size_t n = size(), n0 = listed_n_;
+  if (n0 >= n) return;
+  ++list_inserts_;
+  const int pa = params_.periodic_axis;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (size_t k = n0; k < n; ++k)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x0_[k][a]);
+      hi[a] = std::max(hi[a], x0_[k][a]);
+    }
+  const double reach = 2 * list_rmax_ + skin_;  // no particle is larger than list_rmax_
+  std::vector<std::pair<uint32_t, uint32_t>> add;  // (j, k), j < k, ascending
+  for (size_t j = 0; j < n; ++j) {
+    const Vec3& xj = x0_[j];
+    bool near = true;
+    for (int a = 0; a < 3; ++a)
+      if (a != pa && (xj[a] < lo[a] - reach || xj[a] > hi[a] + reach)) near = false;
+    if (!near) continue;
+    for (size_t k = std::max(n0, j + 1); k < n; ++k) {
+      const double cut = r_[j] + r_[k] + skin_;
+      if (norm2(min_image(x0_[k] - xj)) < cut * cut)
+        add.emplace_back(static_cast<uint32_t>(j), static_cast<uint32_t>(k));
+    }
+  }
+  std::vector<uint32_t> start(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) start[i + 1] = nb_start_[i + 1] - nb_start_[i];
+  for (const auto& p : add) ++start[p.first + 1];
+  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  const size_t np = start[n];
+  std::vector<uint32_t> nj(np);
+  std::vector<Vec3> nxi(np);
+  std::vector<uint8_t> ntouch(np, 0);
+  size_t q = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t o = start[i];
+    for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k, ++o) {
+      nj[o] = nb_j_[k];
+      nxi[o] = nb_xi_[k];
+      ntouch[o] = nb_touch_[k];
+    }
+    for (; q < add.size() && add[q].first == i; ++q, ++o) nj[o] = add[q].second;
+  }
+  nb_start_ = std::move(start);
+  nb_j_ = std::move(nj);
+  nb_xi_ = std::move(nxi);
+  nb_touch_ = std::move(ntouch);
+  pf_.resize(np);
+  ti_.resize(np);
+  tj_.resize(np);
+  build_reverse_index();
+  if (walls && wc_start_.size() != n0 + 1) {
+    refresh_wall_candidates();
+  } else if (walls) {
+    std::vector<uint32_t> tmp;
+    for (size_t k = n0; k < n; ++k) {
+      xw0_[k] = x_[k];
+      const uint32_t c = wall_candidates_of(k, tmp, wc_tri_, wc_wall_, wc_shift_);
+      wc_start_.push_back(wc_start_.back() + c);
+    }
+    wrap_.resize(n, 0);
+  }
+  listed_n_ = n;
 }
 
 void System::refresh_wall_candidates() {
@@ -464,8 +590,6 @@ void System::refresh_wall_candidates() {
     std::vector<std::vector<uint32_t>> ttri(static_cast<size_t>(nt));
     std::vector<std::vector<uint16_t>> twall(static_cast<size_t>(nt));
     std::vector<std::vector<int8_t>> tshift(static_cast<size_t>(nt));
-    const int pa = params_.periodic_axis;
-    const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
 #pragma omp parallel if (n >= params_.parallel_min)
     {
       const int tid = thread_id();
@@ -474,32 +598,7 @@ void System::refresh_wall_candidates() {
       auto& ts = tshift[static_cast<size_t>(tid)];
       std::vector<uint32_t> tmp;
 #pragma omp for schedule(static)
-      for (size_t i = 0; i < n; ++i) {
-        uint32_t c = 0;
-        const double reach = r_[i] + skin_;
-        // A particle within reach of a periodic boundary also meets the
-        // walls on the far side: query them from its image (docs/dem.md).
-        int8_t shifts[3] = {0, 0, 0};
-        int ns = 1;
-        if (pa >= 0) {
-          if (x_[i][pa] - plo < reach) shifts[ns++] = 1;
-          if (phi - x_[i][pa] < reach) shifts[ns++] = -1;
-        }
-        for (size_t w = 0; w < walls_.size(); ++w)
-          for (int k = 0; k < ns; ++k) {
-            Vec3 p = x_[i];
-            if (shifts[k] != 0) p[pa] += shifts[k] * L;
-            tmp.clear();
-            walls_[w].query(walls_[w].to_body(p), reach, tmp);
-            for (uint32_t t : tmp) {
-              tt.push_back(t);
-              tw.push_back(static_cast<uint16_t>(w));
-              ts.push_back(shifts[k]);
-            }
-            c += static_cast<uint32_t>(tmp.size());
-          }
-        wc_start_[i + 1] = c;
-      }
+      for (size_t i = 0; i < n; ++i) wc_start_[i + 1] = wall_candidates_of(i, tmp, tt, tw, ts);
     }
     for (size_t i = 0; i < n; ++i) wc_start_[i + 1] += wc_start_[i];
     for (int t = 0; t < nt; ++t) {
@@ -512,8 +611,39 @@ void System::refresh_wall_candidates() {
   wall_travel_ = 0;
 }
 
+uint32_t System::wall_candidates_of(size_t i, std::vector<uint32_t>& tmp, std::vector<uint32_t>& tri,
+                                    std::vector<uint16_t>& wall, std::vector<int8_t>& shift) const {
+  const int pa = params_.periodic_axis;
+  const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
+  uint32_t c = 0;
+  const double reach = r_[i] + skin_;
+  // A particle within reach of a periodic boundary also meets the walls on
+  // the far side: query them from its image (docs/dem.md).
+  int8_t shifts[3] = {0, 0, 0};
+  int ns = 1;
+  if (pa >= 0) {
+    if (x_[i][pa] - plo < reach) shifts[ns++] = 1;
+    if (phi - x_[i][pa] < reach) shifts[ns++] = -1;
+  }
+  for (size_t w = 0; w < walls_.size(); ++w)
+    for (int k = 0; k < ns; ++k) {
+      Vec3 p = x_[i];
+      if (shifts[k] != 0) p[pa] += shifts[k] * L;
+      tmp.clear();
+      walls_[w].query(walls_[w].to_body(p), reach, tmp);
+      for (uint32_t t : tmp) {
+        tri.push_back(t);
+        wall.push_back(static_cast<uint16_t>(w));
+        shift.push_back(shifts[k]);
+      }
+      c += static_cast<uint32_t>(tmp.size());
+    }
+  return c;
+}
+
 std::vector<std::pair<uint32_t, uint32_t>> System::neighbor_pairs() {
   if (need_rebuild_) rebuild();
+  else if (listed_n_ < size()) list_new_particles(true);
   std::vector<std::pair<uint32_t, uint32_t>> p;
   for (size_t i = 0; i < size(); ++i)
     for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) p.emplace_back(static_cast<uint32_t>(i), nb_j_[k]);
@@ -995,8 +1125,12 @@ void System::run_steps(int64_t nsteps) {
     const bool full = reorder || need_rebuild_;
     const bool pairs = full || 2 * std::sqrt(maxd2) > skin_;
     const bool walls = full || std::sqrt(maxw2) + wall_travel_ > skin_;
-    if (pairs) rebuild(reorder, walls);
-    else if (walls) refresh_wall_candidates();
+    if (pairs) {
+      rebuild(reorder, walls);
+    } else {
+      if (listed_n_ < n) list_new_particles(!walls);
+      if (walls) refresh_wall_candidates();
+    }
     bad = compute_forces(true);
     if (bad) check_blowup();
   }

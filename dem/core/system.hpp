@@ -133,12 +133,18 @@ class System {
 
   /// Forces a neighbour-list rebuild before the next force evaluation.
   void force_rebuild() { need_rebuild_ = true; }
-  /// Neighbour list (half list, i<j) for tests: pairs within r_i + r_j + skin.
+  /// Neighbour list (half list, i<j) for tests: every pair within r_i + r_j +
+  /// skin at the last rebuild, and a particle added since with every particle
+  /// within r_i + r_j + skin of it in the reference positions (docs/dem.md).
   std::vector<std::pair<uint32_t, uint32_t>> neighbor_pairs();
   /// Pair-list rebuilds so far (each also refreshes the wall candidates
-  /// when a particle could have reached an unlisted triangle, or after a
-  /// particle was added or removed or the particles were re-sorted).
+  /// when a particle could have reached an unlisted triangle, or after the
+  /// particles were re-sorted).  Added and removed particles are listed
+  /// without a rebuild (list_insert_count()) unless a new particle is
+  /// larger than any at the last rebuild.
   int64_t rebuild_count() const { return rebuilds_; }
+  /// Insertions (one per batch of added particles) listed without a rebuild.
+  int64_t list_insert_count() const { return list_inserts_; }
   /// Wall-candidate refreshes so far (with or without a pair rebuild).
   int64_t wall_refresh_count() const { return wall_refreshes_; }
   /// Particle-particle pairs in the current list (for bench statistics).
@@ -167,6 +173,17 @@ class System {
   /// Wall candidates of every particle within r_i + skin (periodic images
   /// included); valid while |x - xw0| + wall travel < skin.
   void refresh_wall_candidates();
+  /// Wall candidates of particle i (appended to the three arrays); returns
+  /// their number.
+  uint32_t wall_candidates_of(size_t i, std::vector<uint32_t>& tmp, std::vector<uint32_t>& tri,
+                              std::vector<uint16_t>& wall, std::vector<int8_t>& shift) const;
+  /// Lists for the particles added since the last list build (indices
+  /// listed_n_ .. size()-1), without a rebuild: their pairs by the reference
+  /// positions x0 (docs/dem.md "Inserting and removing without a rebuild"),
+  /// with `walls` also their wall candidates.
+  void list_new_particles(bool walls);
+  /// Reverse pair index (rev_start_, rev_k_) from nb_start_ / nb_j_.
+  void build_reverse_index();
   void permute(const std::vector<uint32_t>& new2old);
   /// Forces at the current positions; with `kick` also the second half
   /// kick.  Returns nonzero when a particle was flagged (blow-up).
@@ -188,6 +205,11 @@ class System {
   double bins_reach_ = 0;   ///< reach the wall triangle bins were built for
   double wall_travel_ = 0;  ///< bound of wall displacement since the last wall-candidate refresh
   int64_t wall_refreshes_ = 0;
+  int64_t list_inserts_ = 0;  ///< insertions listed without a rebuild
+  /// Particles 0 .. listed_n_-1 are in the pair list and wall candidates;
+  /// those added after (a factory) are listed at the end of the next step.
+  size_t listed_n_ = 0;
+  double list_rmax_ = 0;  ///< largest radius at the last rebuild (cells, bins, periodic check)
   /// Estimate of the common displacement of the particles since the pair
   /// rebuild (centre of the last step's displacement box).  The pair list
   /// stays valid while 2 max_i |x_i - x0_i - shift_u_| < skin: pair

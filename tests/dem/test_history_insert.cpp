@@ -2,7 +2,11 @@
 // existing pair contacts.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "dem/core/system.hpp"
+#include "dem/walls/primitives.hpp"
 
 using namespace bionicwear::dem;
 
@@ -86,4 +90,109 @@ TEST(History, RebuildCadenceDoesNotChangeTheResult) {
     EXPECT_EQ(a.omega(1)[k], b.omega(1)[k]);
   }
   EXPECT_GT(b.rebuild_count(), a.rebuild_count() + 1000);
+}
+
+// A factory and a sink list their particles without a rebuild (added
+// particles get their pairs from the reference positions, removed ones are
+// dropped from the lists).  The lists only decide which pairs and triangles
+// are tested, so a stream fed and drained that way must give the state a
+// full rebuild at every insertion and removal gives, to the last bit.
+namespace {
+struct FedStream {
+  System sys;
+  int64_t inserted = 0, removed = 0, contacts = 0;  // contacts: pair contacts summed over the batches
+};
+FedStream fed_stream(bool rebuild_each_time) {
+  MaterialTable t;
+  const int ore = t.add({"ore", 4850, 65e9 * 0.01, 0.24});
+  const int steel = t.add({"steel", 7800, 78e9 * 0.01, 0.3, 1e-12, 1.3e7, 2.8e7});
+  t.set_pair(ore, ore, {0.5, 0.5, 0.1});
+  t.set_pair(ore, steel, {0.5, 0.5, 0.1});
+  t.set_pair(steel, steel, {0.5, 0.5, 0.0});
+  t.finalize();
+  SimParams sp;
+  sp.dt = 2e-6;
+  sp.periodic_axis = 1;  // a periodic strip, 20 mm wide
+  sp.periodic_lo = -0.01;
+  sp.periodic_hi = 0.01;
+  sp.reorder_every = 1000;
+  FedStream f{System(t, sp)};
+  System& s = f.sys;
+  // A 30 degree incline: the ore slides down it (tan 30 > mu 0.5).
+  const double c = std::cos(M_PI / 6), sn = std::sin(M_PI / 6);
+  // The incline spans the period exactly (a chute slice's mesh does).
+  s.add_wall(Wall("incline", make_plane({-0.01, -0.01, 0}, {0.12 * c, 0, -0.12 * sn}, {0, 0.02, 0}, 4e-3), steel));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (int batch = 0; batch < 120; ++batch) {
+    // Six particles per batch, placed where they overlap nothing: above
+    // the incline's top, moving down the slope, or just above a particle
+    // of the stream.
+    for (int q = 0, tries = 0; q < 6 && tries < 400; ++tries) {
+      ParticleInit p;
+      p.material = ore;
+      p.radius = u01(rng) < 0.5 ? 1.5e-3 : 2e-3;
+      const Vec3 normal{sn, 0, c};
+      if (s.size() > 0 && u01(rng) < 0.7) {
+        // dropped onto a particle of the stream from 0.1 mm: they touch
+        // within ~100 steps, before the next rebuild
+        const size_t j = std::min(s.size() - 1, static_cast<size_t>(u01(rng) * static_cast<double>(s.size())));
+        p.position = s.position(j) + normal * (s.radius(j) + p.radius + 1e-4);
+        if (p.position.y >= 0.01) p.position.y -= 0.02;
+        p.velocity = s.velocity(j) - normal * 0.5;
+      } else {
+        const double along = 0.004 + 0.012 * u01(rng), lift = p.radius + 0.0002 + 0.008 * u01(rng);
+        p.position = {along * c + lift * sn, -0.01 + 0.02 * u01(rng), -along * sn + lift * c};
+        p.velocity = {1.5 * c, 0, -1.5 * sn - 0.3};
+      }
+      bool free = true;
+      for (size_t i = 0; i < s.size() && free; ++i) {
+        Vec3 d = s.position(i) - p.position;
+        if (d.y > 0.01) d.y -= 0.02;
+        if (d.y < -0.01) d.y += 0.02;
+        free = norm(d) > s.radius(i) + p.radius + 1e-4;
+      }
+      if (!free) continue;
+      s.add_particle(p);
+      ++f.inserted;
+      ++q;
+    }
+    if (rebuild_each_time) s.force_rebuild();
+    s.run_steps(250);
+    f.contacts += s.last_totals().pair_contacts;
+    // sink: past 60 mm down the slope
+    std::vector<char> rm(s.size(), 0);
+    bool any = false;
+    for (size_t i = 0; i < s.size(); ++i)
+      if (s.position(i).x > 0.06 * c) rm[i] = 1, any = true, ++f.removed;
+    if (any) {
+      s.remove_particles(rm);
+      if (rebuild_each_time) s.force_rebuild();
+    }
+  }
+  return f;
+}
+}  // namespace
+
+TEST(History, FeedingAndDrainingWithoutRebuildsChangesNothing) {
+  const FedStream a = fed_stream(false);
+  const FedStream b = fed_stream(true);
+  EXPECT_GT(a.inserted, 500);
+  EXPECT_GT(a.removed, 300);
+  EXPECT_GT(a.contacts, 1000);  // the dropped particles land on the stream
+  EXPECT_GT(a.sys.list_insert_count(), 100);
+  EXPECT_LT(a.sys.rebuild_count(), b.sys.rebuild_count())
+      << a.sys.rebuild_count() << " vs " << b.sys.rebuild_count() << " rebuilds";
+  ASSERT_EQ(a.sys.size(), b.sys.size());
+  double wear = 0;
+  for (double w : a.sys.walls()[0].wear.archard_m3) wear += w;
+  EXPECT_GT(wear, 0.0);
+  for (size_t i = 0; i < a.sys.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(a.sys.position(i)[k], b.sys.position(i)[k]) << i << "," << k;  // bitwise
+      ASSERT_EQ(a.sys.velocity(i)[k], b.sys.velocity(i)[k]) << i << "," << k;
+      ASSERT_EQ(a.sys.omega(i)[k], b.sys.omega(i)[k]) << i << "," << k;
+    }
+  EXPECT_EQ(a.sys.walls()[0].wear.archard_m3, b.sys.walls()[0].wear.archard_m3);
+  EXPECT_EQ(a.sys.walls()[0].wear.cutting_j, b.sys.walls()[0].wear.cutting_j);
 }
