@@ -482,10 +482,14 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   const double t_r = dem::rayleigh_step(rmin, op.ore_density, ore.shear_modulus_pa, op.ore_poisson);
   sp.dt = case_time_step(op.scenario, fid);
   dem::check_time_step(sp.dt, t_r, false, "fidelity.dt_s");
-  // Verlet skin for a fast stream: the list is rebuilt when a particle has
-  // moved half the skin (at ~5.5 m/s that is every skin/2/(v dt) steps).
+  // Verlet skin for a fast stream.  The lists decide only which pairs and
+  // triangles are tested (results do not depend on them, docs/dem.md), so
+  // the skin is a speed setting: 0.3 r_max (1.2 mm) measured 1-6 % (S3)
+  // and 2 % (S4) faster than 0.4 r_max, 0.6 / 0.8 r_max 7 / 25 % slower
+  // (fast cases, session 7: the rebuilds saved do not pay for the longer
+  // lists).
   const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
-  sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.4 * rmax;
+  sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.3 * rmax;
   if (slice) {
     sp.periodic_axis = 1;
     sp.periodic_lo = -0.5 * width;

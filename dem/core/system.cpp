@@ -280,11 +280,12 @@ void System::rebuild(bool reorder, bool walls) {
   if (reorder && size() > 1) {
     // Sort by a coarse cell key (cells of 4 max diameters, z-y-x order) so
     // that neighbours sit close in memory.  Deterministic: depends only on
-    // the positions.
+    // the positions and radii (not on the skin, so that the skin stays a
+    // speed setting: results are the same to the last bit for any skin).
     Vec3 lo{1e300, 1e300, 1e300};
     for (size_t i = 0; i < n; ++i)
       for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], x_[i][k]);
-    const double h = 4 * (2 * rmax + skin_);
+    const double h = 8 * rmax;
     std::vector<std::pair<uint64_t, uint32_t>> key(n);
     for (size_t i = 0; i < n; ++i) {
       const uint64_t cx = static_cast<uint64_t>((x_[i].x - lo.x) / h), cy = static_cast<uint64_t>((x_[i].y - lo.y) / h),
