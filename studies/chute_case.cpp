@@ -141,7 +141,8 @@ nlohmann::json fidelity_to_json(const FidelitySettings& f) {
           {"max_edge_m", f.max_edge_m},
           {"chord_error_m", f.chord_error_m},
           {"series_every_s", f.series_every_s},
-          {"skin_m", f.skin_m}};
+          {"skin_m", f.skin_m},
+          {"wall_skin_m", f.wall_skin_m}};
 }
 
 FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
@@ -173,6 +174,7 @@ FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
   if (auto ce = k.number("chord_error_mm")) f.chord_error_m = *ce * 1e-3;
   f.series_every_s = k.number("series_every_s", f.series_every_s);
   if (auto sk = k.number("skin_mm")) f.skin_m = *sk * 1e-3;
+  if (auto sk = k.number("wall_skin_mm")) f.wall_skin_m = *sk * 1e-3;
   return spec;
 }
 
@@ -490,6 +492,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   // lists).
   const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
   sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.3 * rmax;
+  // The wall candidates' skin: 0.5-1x the pair skin measured alike, 2 / 3 /
+  // 4x 9 / 23 / 46 % slower (more candidates to test each step).
+  sp.wall_skin = fid.wall_skin_m > 0 ? fid.wall_skin_m : sp.skin;
   if (slice) {
     sp.periodic_axis = 1;
     sp.periodic_lo = -0.5 * width;

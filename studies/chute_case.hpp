@@ -99,7 +99,8 @@ struct FidelitySettings {
   double max_edge_m = 0;          ///< 0 = the design's
   double chord_error_m = 0;       ///< bump facet deviation; 0 = the design's (fast: 0.05 mm)
   double series_every_s = 0.01;   ///< time-series cadence
-  double skin_m = 0;              ///< Verlet skin; 0 = 0.4 x the largest radius
+  double skin_m = 0;              ///< Verlet skin; 0 = 0.3 x the largest radius
+  double wall_skin_m = 0;         ///< wall-candidate skin; 0 = 1 x the Verlet skin
 };
 /// A study's or an optimisation's fidelity keys over the defaults of a
 /// level.  The slice width depends on the design's texture period, so
@@ -114,7 +115,7 @@ struct FidelitySpec {
 /// Reads the fidelity keys of one TOML table (sim_time_s, window_s,
 /// steady, window_length_s, steady_span_s, steady_tol, stiffness_scale,
 /// slice_width_mm, dt_s, max_edge_mm, chord_error_mm, series_every_s,
-/// skin_mm; docs/studies.md) over the level's defaults.  Giving window_s
+/// skin_mm, wall_skin_mm; docs/studies.md) over the level's defaults.  Giving window_s
 /// without steady = "auto" fixes the window.  Range errors name the key.
 FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level);
 /// Every field, for provenance and cache keys.

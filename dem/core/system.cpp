@@ -270,10 +270,11 @@ void System::rebuild(bool reorder, bool walls) {
   if (wc_start_.size() != n + 1) walls = true;  // particles added since the last refresh have none
   const double rmax = std::max(max_radius(), 1e-12);
   if (skin_ <= 0 && (params_.skin > 0 || n > 0)) skin_ = params_.skin > 0 ? params_.skin : 0.4 * rmax;
+  if (wall_skin_ <= 0) wall_skin_ = params_.wall_skin > 0 ? params_.wall_skin : skin_;
   // Triangle bins sized for the largest query reach; rebuilt when a larger
   // particle arrives (a factory starts from an empty system).
-  if (rmax + skin_ > bins_reach_) {
-    bins_reach_ = rmax + skin_;
+  if (rmax + wall_skin_ > bins_reach_) {
+    bins_reach_ = rmax + wall_skin_;
     for (auto& w : walls_) w.build_bins(bins_reach_);
   }
   ++rebuilds_;
@@ -617,7 +618,7 @@ uint32_t System::wall_candidates_of(size_t i, std::vector<uint32_t>& tmp, std::v
   const int pa = params_.periodic_axis;
   const double plo = params_.periodic_lo, phi = params_.periodic_hi, L = phi - plo;
   uint32_t c = 0;
-  const double reach = r_[i] + skin_;
+  const double reach = r_[i] + wall_skin_;
   // A particle within reach of a periodic boundary also meets the walls on
   // the far side: query them from its image (docs/dem.md).
   int8_t shifts[3] = {0, 0, 0};
@@ -1121,11 +1122,11 @@ void System::run_steps(int64_t nsteps) {
     if (n > 0) shift_u_ = Vec3{0.5 * (lx + hx), 0.5 * (ly + hy), 0.5 * (lz + hz)};
     // A pair not in the list was at least skin apart (surface to surface)
     // and its distance has shrunk by at most |dx_i - dx_j| <= 2 max |dx - u|;
-    // a triangle not among a particle's candidates was at least skin away
+    // a triangle not among a particle's candidates was at least the wall skin away
     // and has come closer by at most |x - xw0| + the wall's travel.
     const bool full = reorder || need_rebuild_;
     const bool pairs = full || 2 * std::sqrt(maxd2) > skin_;
-    const bool walls = full || std::sqrt(maxw2) + wall_travel_ > skin_;
+    const bool walls = full || std::sqrt(maxw2) + wall_travel_ > wall_skin_;
     if (pairs) {
       rebuild(reorder, walls);
     } else {

@@ -45,6 +45,10 @@ struct SimParams {
   Vec3 gravity{0, 0, -9.81};
   double dt = 1e-6;                  ///< [s]
   double skin = -1;                  ///< Verlet skin [m]; < 0: 0.4 * max radius
+  /// Skin of the wall candidates [m]; < 0: the pair skin.  Static walls and
+  /// a fast stream: a larger one saves refreshes at the cost of a few more
+  /// candidates per particle (a speed setting only, like the skin).
+  double wall_skin = -1;
   ContactModel model;
   int periodic_axis = -1;            ///< -1 none, 0/1/2 = x/y/z
   double periodic_lo = 0, periodic_hi = 0;
@@ -202,6 +206,7 @@ class System {
   bool forces_valid_ = false;
   int64_t rebuilds_ = 0;
   double skin_ = 0;
+  double wall_skin_ = 0;
   double bins_reach_ = 0;   ///< reach the wall triangle bins were built for
   double wall_travel_ = 0;  ///< bound of wall displacement since the last wall-candidate refresh
   int64_t wall_refreshes_ = 0;

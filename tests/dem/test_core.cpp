@@ -428,10 +428,11 @@ TEST(Neighbors, ListStaysCompleteWhileTheParticlesDriftAsAWhole) {
 
 namespace {
 // A small pile: lattice of particles falling into a box, with wear on.
-System pile(int nx, double skin = 0) {
+System pile(int nx, double skin = 0, double wall_skin = 0) {
   SimParams sp;
   sp.dt = 2e-6;
   if (skin > 0) sp.skin = skin;
+  if (wall_skin > 0) sp.wall_skin = wall_skin;
   sp.parallel_min = 64;
   sp.reorder_every = 100;  // exercise the spatial re-sort
   System s(ore_steel(0.5, 0.5, 0.1), sp);
@@ -497,14 +498,19 @@ TEST(Determinism, ResultsDoNotDependOnWhenTheListsAreRebuilt) {
 TEST(Determinism, TheSkinIsASpeedSettingOnly) {
   // The skin changes how often the lists are rebuilt and how long they are,
   // never which pairs touch; the spatial re-sort (every 100 steps here) is
-  // keyed on the radii, not the skin.  So two skins give the same state.
+  // keyed on the radii, not the skin.  So two skins give the same state,
+  // and so do two wall skins.
   System a = pile(5, 0.4e-3);
   a.run_steps(20000);
   System b = pile(5, 1.6e-3);
   b.run_steps(20000);
+  System c = pile(5, 0.4e-3, 3e-3);
+  c.run_steps(20000);
   EXPECT_LT(a.neighbor_count(), b.neighbor_count());  // the lists differ
   EXPECT_GT(a.last_totals().pair_contacts, 20);
+  EXPECT_GT(a.last_totals().wall_contacts, 10);
   EXPECT_TRUE(same_state(a, b));
+  EXPECT_TRUE(same_state(a, c));
 }
 
 TEST(Restart, CheckpointedRunEqualsUninterrupted) {
