@@ -414,7 +414,7 @@ ChuteCaseResult run_chute_case(const design::DesignParams& params, const Operati
                                const CaseRetryLog& on_retry) {
   return run_with_step_retries(
       op.scenario, fid, [&](const FidelitySettings& f) { return run_chute_case_once(params, op, f, seed, progress); },
-      2, 0.7, on_retry);
+      kStepRetries, kStepRetryFactor, on_retry);
 }
 
 namespace {

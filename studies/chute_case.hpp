@@ -229,9 +229,12 @@ double case_time_step(Scenario scenario, const FidelitySettings& f);
 /// (docs/studies.md "Reduced-step reruns").  The result carries the step of
 /// the run kept (`dt_s`) and the runs that failed (`step_retries`).  Bad
 /// input (InputError) is never retried.
+constexpr int kStepRetries = 2;        ///< reduced-step reruns of a case that blew up
+constexpr double kStepRetryFactor = 0.7;  ///< step factor of each rerun
 ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
                                       const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
-                                      int max_retries = 2, double factor = 0.7, const CaseRetryLog& on_retry = {});
+                                      int max_retries = kStepRetries, double factor = kStepRetryFactor,
+                                      const CaseRetryLog& on_retry = {});
 
 /// Runs one evaluation, with the reduced-step reruns above (so a study's
 /// case and an optimiser's evaluation of the same design agree).  Throws

@@ -565,9 +565,7 @@ void System::list_new_particles(bool walls) {
   ti_.resize(np);
   tj_.resize(np);
   build_reverse_index();
-  if (walls && wc_start_.size() != n0 + 1) {
-    refresh_wall_candidates();
-  } else if (walls) {
+  if (walls) {  // the candidates cover particles 0 .. n0-1 (wc_start_ has n0 + 1 entries)
     std::vector<uint32_t> tmp;
     for (size_t k = n0; k < n; ++k) {
       xw0_[k] = x_[k];
