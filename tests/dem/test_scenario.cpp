@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -69,9 +70,23 @@ point = [0.0, 0.0, 0.01]
 normal = [0.0, 0.0, -1.0]
 )";
 
+// The scenario folders, removed when the test program exits.
+struct ScratchDirs {
+  std::vector<fs::path> dirs;
+  ~ScratchDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) fs::remove_all(d, ec);
+  }
+};
+ScratchDirs& scratch_dirs() {
+  static ScratchDirs s;
+  return s;
+}
+
 fs::path write_scenario(const std::string& name, const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / ("bw_dem_" + name);
   fs::remove_all(dir);
+  scratch_dirs().dirs.push_back(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "s.toml") << text;
   return dir;
@@ -86,6 +101,7 @@ nlohmann::json read_json(const fs::path& p) {
 TEST(Scenario, UnknownKeysAndBadValuesNameTheKey) {
   struct C { std::string edit, key; };
   for (const C& c : {C{"[simulation]\nduration = 0.03\nfoo = 1\n", "simulation.foo"},
+                     C{"[simulation]\nduration = 0.03\nrelist_above = 1.5\n", "simulation.relist_above"},
                      C{"", ""}}) {
     if (c.key.empty()) continue;
     std::string text = kBase;

@@ -280,4 +280,6 @@ TEST(Preview, WritesPng) {
   char sig[8];
   f.read(sig, 8);
   EXPECT_EQ(std::string(sig, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  f.close();
+  std::filesystem::remove(path);
 }

@@ -15,10 +15,18 @@ using namespace bionicwear::mesher;
 
 namespace {
 
+/// This process's scratch folder, removed when the process exits.
 std::filesystem::path tmpdir() {
-  auto d = std::filesystem::temp_directory_path() / ("bw_test_io_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d;
+  struct Root {
+    std::filesystem::path p = std::filesystem::temp_directory_path() / ("bw_test_io_" + std::to_string(::getpid()));
+    ~Root() {
+      std::error_code ec;
+      std::filesystem::remove_all(p, ec);
+    }
+  };
+  static Root root;
+  std::filesystem::create_directories(root.p);
+  return root.p;
 }
 
 /// Axis-aligned box [0,a]x[0,b]x[0,c], outward normals, zone = face index / 2.

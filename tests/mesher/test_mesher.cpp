@@ -178,6 +178,7 @@ TEST(Solid, PlateCouponClosedAndVolume) {
   EXPECT_NEAR(mesh_signed_volume(back), c.volume_m3, 1e-4 * c.volume_m3);
   EXPECT_EQ(edge_stats(back).boundary_edges, 0u);
   EXPECT_TRUE(check_solid(back).ok());
+  std::filesystem::remove(p);
 }
 
 TEST(Solid, ThesisChutesAreValidSolids) {
@@ -296,9 +297,24 @@ TEST(WallMesh, EveryThesisGroupMeshes) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
+namespace {
+/// A scratch folder for one test, removed at its end (also when it fails).
+struct ScratchDir {
+  std::filesystem::path path;
+  explicit ScratchDir(const std::string& tag)
+      : path(std::filesystem::temp_directory_path() / (tag + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+}  // namespace
+
 TEST(Cli, MeshWritesClosedStlAndRejectsBadDesigns) {
-  const auto dir = std::filesystem::temp_directory_path() / ("bw_cli_mesh_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const ScratchDir scratch("bw_cli_mesh_");
+  const auto& dir = scratch.path;
   const std::string cli = BIONICWEAR_CLI;
   // (the full erosive hood solid, ~0.9 M triangles, takes ~9 s: see docs/geometry.md;
   // here its impact zone)
@@ -337,8 +353,8 @@ TEST(Cli, MeshWritesClosedStlAndRejectsBadDesigns) {
 }
 
 TEST(Cli, FormatsPreviewAndJson) {
-  const auto dir = std::filesystem::temp_directory_path() / ("bw_cli_fmt_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const ScratchDir scratch("bw_cli_fmt_");
+  const auto& dir = scratch.path;
   std::ofstream(dir / "plate.toml") << "[chute]\nkind = \"plate\"\n[texture]\nmodel = \"erosive\"\n[mesh]\nmax_edge_mm = 2\n";
   const std::string base = std::string(BIONICWEAR_CLI) + " mesh " + (dir / "plate.toml").string();
   auto run = [&](const std::string& args) { return std::system((base + " " + args + " > /dev/null 2>&1").c_str()); };
