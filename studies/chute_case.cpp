@@ -220,6 +220,8 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"rebuilds", rebuilds},
           {"wall_refreshes", wall_refreshes},
           {"list_inserts", list_inserts},
+          {"relists", relists},
+          {"relisted_particles", relisted},
           {"seed", seed},
           {"dt_s", dt_s},
           {"step_retries", retries}};
@@ -258,6 +260,8 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.rebuilds = j.value("rebuilds", std::int64_t{0});
   r.wall_refreshes = j.value("wall_refreshes", std::int64_t{0});
   r.list_inserts = j.value("list_inserts", std::int64_t{0});
+  r.relists = j.value("relists", std::int64_t{0});
+  r.relisted = j.value("relisted_particles", std::int64_t{0});
   r.seed = j["seed"];
   r.dt_s = j.value("dt_s", 0.0);
   for (const auto& q : j.value("step_retries", nlohmann::json::array()))
@@ -720,6 +724,8 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   res.rebuilds = sys.rebuild_count();
   res.wall_refreshes = sys.wall_refresh_count();
   res.list_inserts = sys.list_insert_count();
+  res.relists = sys.relist_count();
+  res.relisted = sys.relisted_particles();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }

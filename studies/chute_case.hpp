@@ -177,7 +177,7 @@ struct ChuteCaseResult {
   double particle_steps = 0, wall_s = 0;
   /// Pair-list rebuilds, wall-candidate refreshes and insertions listed
   /// without a rebuild (the DEM's list work, docs/dem.md).
-  std::int64_t rebuilds = 0, wall_refreshes = 0, list_inserts = 0;
+  std::int64_t rebuilds = 0, wall_refreshes = 0, list_inserts = 0, relists = 0, relisted = 0;
   std::uint64_t seed = 0;
   double dt_s = 0;                      ///< the DEM step of the run kept
   std::vector<StepRetry> step_retries;  ///< the runs that blew up before it (reduced-step reruns)

@@ -307,130 +307,7 @@ void System::rebuild(bool reorder, bool walls) {
   old_xi.swap(nb_xi_);
   if (old_start.size() != n + 1) old_start.clear();
 
-  // --- cell list ---
-  // Cells of half the largest cutoff (2 rmax + skin); each particle visits
-  // the cells its own cutoff r_i + rmax + skin reaches, so a small particle
-  // in a polydisperse bed scans a much smaller volume than a 27-cell
-  // stencil of the largest cutoff.  The grid spans the particles' bounding
-  // box; along a periodic axis it spans the period and wraps.  A sparse
-  // stream (a chute) fills few of the cells, so the cap is generous.
-  const double cut_max = 2 * rmax + skin_;
-  double cs = 0.5 * cut_max;
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], x_[i][k]);
-      hi[k] = std::max(hi[k], x_[i][k]);
-    }
-  const int pa = params_.periodic_axis;
-  const double plen = pa >= 0 ? params_.periodic_hi - params_.periodic_lo : 0;
-  // Minimum image: a pair may meet through one image only.
-  if (pa >= 0 && n > 0 && plen < 2 * cut_max)
-    throw InputError(fmt::format("periodic: the period {:.4g} m is shorter than twice the largest pair cutoff "
-                                 "2 (2 r_max + skin) = {:.4g} m (r_max {:.4g} m, skin {:.4g} m); widen the slice",
-                                 plen, 2 * cut_max, rmax, skin_));
-  int dims[3] = {1, 1, 1};
-  double h[3] = {cs, cs, cs};
-  for (;;) {
-    double cells = 1;
-    for (int k = 0; k < 3; ++k) {
-      if (k == pa) {
-        dims[k] = std::max(1, static_cast<int>(std::floor(plen / cs)));
-        lo[k] = params_.periodic_lo;
-        h[k] = plen / dims[k];
-      } else {
-        dims[k] = n ? std::max(1, static_cast<int>((hi[k] - lo[k]) / cs) + 1) : 1;
-        h[k] = cs;
-      }
-      cells *= dims[k];
-    }
-    if (cells <= 16.0 * static_cast<double>(n) + 4096) break;
-    cs *= 1.25;
-  }
-  const size_t ncell = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
-  // offset of a coordinate along the periodic axis into [0, period)
-  auto in_period = [&](double x) {
-    x -= params_.periodic_lo;
-    return x - plen * std::floor(x / plen);
-  };
-  // cell coordinate along k of a coordinate (wrapped into the period)
-  auto coord = [&](double x, int k) {
-    if (k == pa) return std::min(static_cast<int>(in_period(x) / h[k]), dims[k] - 1);
-    return std::clamp(static_cast<int>(std::floor((x - lo[k]) / h[k])), 0, dims[k] - 1);
-  };
-  cell_of_.resize(n);
-  cell_start_.assign(ncell + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    cell_of_[i] = static_cast<uint32_t>((static_cast<size_t>(coord(x_[i].z, 2)) * dims[1] + coord(x_[i].y, 1)) *
-                                            dims[0] +
-                                        coord(x_[i].x, 0));
-    ++cell_start_[cell_of_[i] + 1];
-  }
-  for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_items_.resize(n);
-  // Packed copy in cell order (position, radius, index) for streaming scans.
-  std::vector<PackedParticle>& packed = packed_;
-  packed.resize(n);
-  {
-    std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (size_t i = 0; i < n; ++i) {
-      const uint32_t s = fill[cell_of_[i]]++;
-      cell_items_[s] = static_cast<uint32_t>(i);
-      packed[s] = {x_[i], r_[i]};
-    }
-  }
-
-  // --- pairs: one pass, per-thread buffers, per-i lists sorted ascending ---
-  // Cell range along k of particle i: [a, b]; along the periodic axis a
-  // range as long as the period visits every cell once (min image decides).
-  auto range = [&](double x, double c, int k, int& a, int& b) {
-    if (k == pa) {
-      x = in_period(x);
-      a = static_cast<int>(std::floor((x - c) / h[k]));
-      b = static_cast<int>(std::floor((x + c) / h[k]));
-      if (b - a + 1 >= dims[k]) {
-        a = 0;
-        b = dims[k] - 1;
-      }
-      return;
-    }
-    a = std::max(0, static_cast<int>(std::floor((x - c - lo[k]) / h[k])));
-    b = std::min(dims[k] - 1, static_cast<int>(std::floor((x + c - lo[k]) / h[k])));
-  };
-  auto wrapc = [&](int q, int k) { return k == pa ? ((q % dims[k]) + dims[k]) % dims[k] : q; };
-  auto scan = [&](size_t i, std::vector<uint32_t>& out) -> uint32_t {
-    const size_t first = out.size();
-    const Vec3 xi = x_[i];
-    const double ri = r_[i];
-    const double ci = ri + rmax + skin_;
-    int a[3], b[3];
-    for (int k = 0; k < 3; ++k) range(xi[k], ci, k, a[k], b[k]);
-    for (int z = a[2]; z <= b[2]; ++z) {
-      const size_t cz = static_cast<size_t>(wrapc(z, 2));
-      for (int y = a[1]; y <= b[1]; ++y) {
-        const size_t cy = static_cast<size_t>(wrapc(y, 1));
-        auto run = [&](int x0, int x1) {
-          const size_t c0 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x0);
-          const size_t c1 = (cz * dims[1] + cy) * dims[0] + static_cast<size_t>(x1);
-          for (uint32_t s = cell_start_[c0]; s < cell_start_[c1 + 1]; ++s) {
-            const PackedParticle& P = packed[s];
-            const double cut = ri + P.r + skin_;
-            if (norm2(min_image(xi - P.x)) < cut * cut) {
-              const uint32_t j = cell_items_[s];
-              if (j > i) out.push_back(j);
-            }
-          }
-        };
-        if (pa == 0 && (a[0] < 0 || b[0] >= dims[0])) {
-          for (int x = a[0]; x <= b[0]; ++x) run(wrapc(x, 0), wrapc(x, 0));
-        } else {
-          run(a[0], b[0]);
-        }
-      }
-    }
-    std::sort(out.begin() + static_cast<long>(first), out.end());
-    return static_cast<uint32_t>(out.size() - first);
-  };
+  bin_cells(x_, rmax);
   const int nthr = omp_get_max_threads();
   std::vector<std::vector<uint32_t>>& tj = thread_nb_;  // kept between rebuilds (capacity)
   if (tj.size() < static_cast<size_t>(nthr)) tj.resize(static_cast<size_t>(nthr));
@@ -444,7 +321,7 @@ void System::rebuild(bool reorder, bool walls) {
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (tfirst[static_cast<size_t>(tid)] == n) tfirst[static_cast<size_t>(tid)] = i;
-      nb_start_[i + 1] = scan(i, buf);
+      nb_start_[i + 1] = scan_cells(x_[i], r_[i], rmax, i + 1, buf);
     }
   }
   for (size_t i = 0; i < n; ++i) nb_start_[i + 1] += nb_start_[i];
@@ -490,6 +367,135 @@ void System::rebuild(bool reorder, bool walls) {
   need_rebuild_ = false;
   listed_n_ = n;
   list_rmax_ = n ? rmax : 0;
+}
+
+// ---------------------------------------------------------------------------
+// Cell grid of the pair search.  Cells of half the largest cutoff (2 rmax +
+// skin); each particle visits the cells its own cutoff r_i + rmax + skin
+// reaches, so a small particle in a polydisperse bed scans a much smaller
+// volume than a 27-cell stencil of the largest cutoff.  The grid spans the
+// positions' bounding box; along a periodic axis it spans the period and
+// wraps.  A sparse stream (a chute) fills few of the cells, so the cap is
+// generous.
+void System::bin_cells(const std::vector<Vec3>& pos, double rmax) {
+  const size_t n = pos.size();
+  const double cut_max = 2 * rmax + skin_;
+  double cs = 0.5 * cut_max;
+  CellGrid& G = grid_;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], pos[i][k]);
+      hi[k] = std::max(hi[k], pos[i][k]);
+    }
+  const int pa = params_.periodic_axis;
+  const double plen = pa >= 0 ? params_.periodic_hi - params_.periodic_lo : 0;
+  // Minimum image: a pair may meet through one image only.
+  if (pa >= 0 && n > 0 && plen < 2 * cut_max)
+    throw InputError(fmt::format("periodic: the period {:.4g} m is shorter than twice the largest pair cutoff "
+                                 "2 (2 r_max + skin) = {:.4g} m (r_max {:.4g} m, skin {:.4g} m); widen the slice",
+                                 plen, 2 * cut_max, rmax, skin_));
+  for (;;) {
+    double cells = 1;
+    for (int k = 0; k < 3; ++k) {
+      if (k == pa) {
+        G.dims[k] = std::max(1, static_cast<int>(std::floor(plen / cs)));
+        lo[k] = params_.periodic_lo;
+        G.h[k] = plen / G.dims[k];
+      } else {
+        G.dims[k] = n ? std::max(1, static_cast<int>((hi[k] - lo[k]) / cs) + 1) : 1;
+        G.h[k] = cs;
+      }
+      cells *= G.dims[k];
+    }
+    if (cells <= 16.0 * static_cast<double>(n) + 4096) break;
+    cs *= 1.25;
+  }
+  G.lo = lo;
+  const size_t ncell = static_cast<size_t>(G.dims[0]) * G.dims[1] * G.dims[2];
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    cell_of_[i] = static_cast<uint32_t>(
+        (static_cast<size_t>(cell_coord(pos[i][2], 2)) * G.dims[1] + cell_coord(pos[i][1], 1)) * G.dims[0] +
+        cell_coord(pos[i][0], 0));
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n);
+  // Packed copy in cell order (position, radius) for streaming scans.
+  packed_.resize(n);
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t s = fill[cell_of_[i]]++;
+    cell_items_[s] = static_cast<uint32_t>(i);
+    packed_[s] = {pos[i], r_[i]};
+  }
+}
+
+// offset of a coordinate along the periodic axis into [0, period)
+double System::in_period(double x) const {
+  const double plen = params_.periodic_hi - params_.periodic_lo;
+  x -= params_.periodic_lo;
+  return x - plen * std::floor(x / plen);
+}
+
+// cell coordinate along k of a coordinate (wrapped into the period)
+int System::cell_coord(double x, int k) const {
+  const CellGrid& G = grid_;
+  if (k == params_.periodic_axis) return std::min(static_cast<int>(in_period(x) / G.h[k]), G.dims[k] - 1);
+  return std::clamp(static_cast<int>(std::floor((x - G.lo[k]) / G.h[k])), 0, G.dims[k] - 1);
+}
+
+uint32_t System::scan_cells(const Vec3& xi, double ri, double rmax, size_t jfrom, std::vector<uint32_t>& out,
+                            size_t self) const {
+  const CellGrid& G = grid_;
+  const int pa = params_.periodic_axis;
+  const size_t first = out.size();
+  const double ci = ri + rmax + skin_;
+  // Cell range along k: [a, b]; along the periodic axis a range as long as
+  // the period visits every cell once (min image decides).
+  int a[3], b[3];
+  for (int k = 0; k < 3; ++k) {
+    if (k == pa) {
+      const double x = in_period(xi[k]);
+      a[k] = static_cast<int>(std::floor((x - ci) / G.h[k]));
+      b[k] = static_cast<int>(std::floor((x + ci) / G.h[k]));
+      if (b[k] - a[k] + 1 >= G.dims[k]) {
+        a[k] = 0;
+        b[k] = G.dims[k] - 1;
+      }
+      continue;
+    }
+    a[k] = std::max(0, static_cast<int>(std::floor((xi[k] - ci - G.lo[k]) / G.h[k])));
+    b[k] = std::min(G.dims[k] - 1, static_cast<int>(std::floor((xi[k] + ci - G.lo[k]) / G.h[k])));
+  }
+  auto wrapc = [&](int q, int k) { return k == pa ? ((q % G.dims[k]) + G.dims[k]) % G.dims[k] : q; };
+  for (int z = a[2]; z <= b[2]; ++z) {
+    const size_t cz = static_cast<size_t>(wrapc(z, 2));
+    for (int y = a[1]; y <= b[1]; ++y) {
+      const size_t cy = static_cast<size_t>(wrapc(y, 1));
+      auto run = [&](int x0, int x1) {
+        const size_t c0 = (cz * G.dims[1] + cy) * G.dims[0] + static_cast<size_t>(x0);
+        const size_t c1 = (cz * G.dims[1] + cy) * G.dims[0] + static_cast<size_t>(x1);
+        for (uint32_t s = cell_start_[c0]; s < cell_start_[c1 + 1]; ++s) {
+          const PackedParticle& P = packed_[s];
+          const double cut = ri + P.r + skin_;
+          if (norm2(min_image(xi - P.x)) < cut * cut) {
+            const uint32_t j = cell_items_[s];
+            if (j >= jfrom && j != self) out.push_back(j);
+          }
+        }
+      };
+      if (pa == 0 && (a[0] < 0 || b[0] >= G.dims[0])) {
+        for (int x = a[0]; x <= b[0]; ++x) run(wrapc(x, 0), wrapc(x, 0));
+      } else {
+        run(a[0], b[0]);
+      }
+    }
+  }
+  std::sort(out.begin() + static_cast<long>(first), out.end());
+  return static_cast<uint32_t>(out.size() - first);
 }
 
 // Reverse list: for each j, the pair indices k with nb_j_[k] == j, ascending i.
@@ -575,6 +581,94 @@ void System::list_new_particles(bool walls) {
     wrap_.resize(n, 0);
   }
   listed_n_ = n;
+}
+
+// Relisting the movers (docs/dem.md).  The lists hold every pair within
+// r_i + r_j + skin in the reference positions x0, and a pair's distance is
+// at least its reference distance less |x_i - x0_i - u| + |x_j - x0_j - u|,
+// for any u common to both: the bound needs every particle within skin/2
+// of its own reference (shifted by u), not one time of reference for all.
+// So when a few particles reach skin/2 -- a stream falling onto a sliding
+// bed -- only those that moved more than `limit` get a new reference
+// x0 = x - u and their pairs found again (by reference distance, with the
+// history of the pairs that stay listed); the pairs of two others stay as
+// they are.  Every list stays sorted, so the force sums are a rebuild's.
+bool System::relist_movers(const Vec3& u, double limit) {
+  const size_t n = size();
+  if (listed_n_ != n || nb_start_.size() != n + 1) return false;
+  std::vector<uint32_t> movers;
+  std::vector<char> mv(n, 0);
+  const double lim2 = limit * limit;
+  for (size_t i = 0; i < n; ++i)
+    if (norm2(x_[i] - x0_[i] - u) > lim2) {
+      mv[i] = 1;
+      movers.push_back(static_cast<uint32_t>(i));
+    }
+  if (2 * movers.size() > n) return false;  // a rebuild is cheaper
+  ++relists_;
+  relisted_ += static_cast<int64_t>(movers.size());
+  for (uint32_t i : movers) x0_[i] = x_[i] - u;
+  bin_cells(x0_, list_rmax_);
+  // The movers' pairs (a < b), each once: found from the mover's side.
+  std::vector<std::pair<uint32_t, uint32_t>> add;
+  std::vector<uint32_t> buf;
+  for (uint32_t i : movers) {
+    buf.clear();
+    scan_cells(x0_[i], r_[i], list_rmax_, 0, buf, i);
+    for (uint32_t j : buf) {
+      if (!mv[j])
+        add.emplace_back(std::min(i, j), std::max(i, j));
+      else if (i < j)
+        add.emplace_back(i, j);
+    }
+  }
+  std::sort(add.begin(), add.end());
+  // Merge: a particle's kept pairs (neither end moved) and its found pairs,
+  // ascending; a found pair that was listed keeps its history and flag.
+  std::vector<uint32_t> start(n + 1, 0), nj;
+  std::vector<Vec3> nxi;
+  std::vector<uint8_t> ntouch;
+  nj.reserve(nb_j_.size() + add.size());
+  nxi.reserve(nj.capacity());
+  ntouch.reserve(nj.capacity());
+  auto keep = [&](uint32_t k) {
+    nj.push_back(nb_j_[k]);
+    nxi.push_back(nb_xi_[k]);
+    ntouch.push_back(nb_touch_[k]);
+  };
+  size_t q = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t k = nb_start_[i];
+    const uint32_t ke = nb_start_[i + 1];
+    const bool mi = mv[i];
+    for (; q < add.size() && add[q].first == i; ++q) {
+      const uint32_t b = add[q].second;
+      for (; k < ke && nb_j_[k] < b; ++k)
+        if (!mi && !mv[nb_j_[k]]) keep(k);
+      nj.push_back(b);
+      if (k < ke && nb_j_[k] == b) {
+        nxi.push_back(nb_xi_[k]);
+        ntouch.push_back(nb_touch_[k]);
+        ++k;
+      } else {
+        nxi.push_back(Vec3{});
+        ntouch.push_back(0);
+      }
+    }
+    for (; k < ke; ++k)
+      if (!mi && !mv[nb_j_[k]]) keep(k);
+    start[i + 1] = static_cast<uint32_t>(nj.size());
+  }
+  nb_start_ = std::move(start);
+  nb_j_ = std::move(nj);
+  nb_xi_ = std::move(nxi);
+  nb_touch_ = std::move(ntouch);
+  const size_t np = nb_j_.size();
+  pf_.resize(np);
+  ti_.resize(np);
+  tj_.resize(np);
+  build_reverse_index();
+  return true;
 }
 
 void System::refresh_wall_candidates() {
@@ -1125,7 +1219,16 @@ void System::run_steps(int64_t nsteps) {
     const bool full = reorder || need_rebuild_;
     const bool pairs = full || 2 * std::sqrt(maxd2) > skin_;
     const bool walls = full || std::sqrt(maxw2) + wall_travel_ > wall_skin_;
-    if (pairs) {
+    // Only the particles that moved most are relisted, unless so many did
+    // that a rebuild is cheaper (relist_movers).
+    bool relisted = false;
+    if (pairs && !full && params_.relist_above > 0) {
+      if (listed_n_ < n) list_new_particles(!walls);
+      relisted = relist_movers(u, params_.relist_above * 0.5 * skin_);
+    }
+    if (relisted) {
+      if (walls) refresh_wall_candidates();
+    } else if (pairs) {
       rebuild(reorder, walls);
     } else {
       if (listed_n_ < n) list_new_particles(!walls);

@@ -13,6 +13,7 @@
 //    touched triangles in particle order;
 //  * blow-up detection that throws SimulationError naming particle, time
 //    and likely cause.
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
 #include <random>
@@ -56,6 +57,11 @@ struct SimParams {
   double max_overlap_fraction = 0.5; ///< blow-up: overlap > this * radius
   size_t parallel_min = 2048;        ///< below this many particles the step runs on one thread
   int64_t reorder_every = 2000;      ///< steps between spatial re-sorts of the particle arrays (0 = never)
+  /// When the pair list's bound is reached, only the particles that moved
+  /// more than this fraction of it are relisted (docs/dem.md "Relisting the
+  /// movers"); 0 rebuilds the whole list each time.  A speed setting only:
+  /// the state is the same to the last bit for any value.
+  double relist_above = 0.75;
   double max_speed = 200;            ///< blow-up: |v| above this [m/s]
 };
 
@@ -149,6 +155,10 @@ class System {
   int64_t rebuild_count() const { return rebuilds_; }
   /// Insertions (one per batch of added particles) listed without a rebuild.
   int64_t list_insert_count() const { return list_inserts_; }
+  /// List updates that relisted part of the particles instead of a rebuild,
+  /// and the particles relisted in them.
+  int64_t relist_count() const { return relists_; }
+  int64_t relisted_particles() const { return relisted_; }
   /// Wall-candidate refreshes so far (with or without a pair rebuild).
   int64_t wall_refresh_count() const { return wall_refreshes_; }
   /// Particle-particle pairs in the current list (for bench statistics).
@@ -186,6 +196,20 @@ class System {
   /// positions x0 (docs/dem.md "Inserting and removing without a rebuild"),
   /// with `walls` also their wall candidates.
   void list_new_particles(bool walls);
+  /// Relists the particles displaced by more than `limit` from their
+  /// reference positions (less the common shift `u` the bound was checked
+  /// with): new references x0 = x - u, their pairs found again by reference
+  /// distance, the other pairs kept.  Returns false, changing nothing, when
+  /// so many moved that a rebuild is cheaper.
+  bool relist_movers(const Vec3& u, double limit);
+  /// Cell grid of the pair search over `pos` (cells, packed copy).
+  void bin_cells(const std::vector<Vec3>& pos, double rmax);
+  /// Appends (sorted) the particles j >= jfrom, j != self, within
+  /// r + r_j + skin of position xp in the binned positions; returns their number.
+  uint32_t scan_cells(const Vec3& xp, double r, double rmax, size_t jfrom, std::vector<uint32_t>& out,
+                      size_t self = SIZE_MAX) const;
+  double in_period(double x) const;
+  int cell_coord(double x, int k) const;
   /// Reverse pair index (rev_start_, rev_k_) from nb_start_ / nb_j_.
   void build_reverse_index();
   void permute(const std::vector<uint32_t>& new2old);
@@ -211,6 +235,8 @@ class System {
   double wall_travel_ = 0;  ///< bound of wall displacement since the last wall-candidate refresh
   int64_t wall_refreshes_ = 0;
   int64_t list_inserts_ = 0;  ///< insertions listed without a rebuild
+  int64_t relists_ = 0;       ///< partial list updates (relist_movers)
+  int64_t relisted_ = 0;      ///< particles relisted in them
   /// Particles 0 .. listed_n_-1 are in the pair list and wall candidates;
   /// those added after (a factory) are listed at the end of the next step.
   size_t listed_n_ = 0;
@@ -247,6 +273,12 @@ class System {
   /// found at x + wrap_ * L): keeps the wall candidates valid across a wrap.
   std::vector<int8_t> wrap_;
   // cell list scratch
+  struct CellGrid {
+    int dims[3] = {1, 1, 1};
+    double h[3] = {1, 1, 1};
+    Vec3 lo;
+  };
+  CellGrid grid_;
   std::vector<uint32_t> cell_start_, cell_items_, cell_of_;
   struct PackedParticle {
     Vec3 x;

@@ -186,13 +186,16 @@ Scenario load_scenario(const std::filesystem::path& file) {
   // --- simulation ---
   const Tbl S = R.sub("simulation");
   S.allow({"duration", "dt", "dt_rayleigh_fraction", "force_dt", "gravity", "seed", "skin", "wall_skin",
-           "merge_angle_deg", "threads", "max_speed", "max_overlap_fraction"});
+           "relist_above", "merge_angle_deg", "threads", "max_speed", "max_overlap_fraction"});
   sc.duration = S.num("duration");
   require(sc.duration > 0, "simulation.duration", sc.duration, "must be > 0 (s)");
   sc.params.gravity = S.vec("gravity", {0, 0, -9.81});
   sc.seed = static_cast<uint64_t>(S.integer("seed", 1));
   sc.params.skin = S.num("skin", -1);
   sc.params.wall_skin = S.num("wall_skin", -1);
+  sc.params.relist_above = S.num("relist_above", sc.params.relist_above);
+  require(sc.params.relist_above >= 0 && sc.params.relist_above < 1, "simulation.relist_above",
+          sc.params.relist_above, "must lie in [0, 1) (fraction of the pair list's bound; 0: full rebuilds)");
   sc.params.merge_angle_deg = S.num("merge_angle_deg", 10);
   sc.params.max_speed = S.num("max_speed", 200);
   sc.params.max_overlap_fraction = S.num("max_overlap_fraction", 0.5);
@@ -288,7 +291,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
   }
   J["simulation"] = {{"duration", sc.duration}, {"dt", dt}, {"rayleigh_step", tr}, {"dt_fraction_of_rayleigh", dt / tr},
                      {"gravity", j3(sc.params.gravity)}, {"seed", sc.seed}, {"skin", sc.params.skin},
-                     {"wall_skin", sc.params.wall_skin},
+                     {"wall_skin", sc.params.wall_skin}, {"relist_above", sc.params.relist_above},
                      {"merge_angle_deg", sc.params.merge_angle_deg}, {"max_speed", sc.params.max_speed},
                      {"max_overlap_fraction", sc.params.max_overlap_fraction}};
 

@@ -102,7 +102,7 @@ struct FedStream {
   System sys;
   int64_t inserted = 0, removed = 0, contacts = 0;  // contacts: pair contacts summed over the batches
 };
-FedStream fed_stream(bool rebuild_each_time) {
+FedStream fed_stream(bool rebuild_each_time, double relist_above = SimParams{}.relist_above) {
   MaterialTable t;
   const int ore = t.add({"ore", 4850, 65e9 * 0.01, 0.24});
   const int steel = t.add({"steel", 7800, 78e9 * 0.01, 0.3, 1e-12, 1.3e7, 2.8e7});
@@ -116,6 +116,7 @@ FedStream fed_stream(bool rebuild_each_time) {
   sp.periodic_lo = -0.01;
   sp.periodic_hi = 0.01;
   sp.reorder_every = 1000;
+  sp.relist_above = relist_above;
   FedStream f{System(t, sp)};
   System& s = f.sys;
   // A 30 degree incline: the ore slides down it (tan 30 > mu 0.5).
@@ -195,4 +196,31 @@ TEST(History, FeedingAndDrainingWithoutRebuildsChangesNothing) {
     }
   EXPECT_EQ(a.sys.walls()[0].wear.archard_m3, b.sys.walls()[0].wear.archard_m3);
   EXPECT_EQ(a.sys.walls()[0].wear.cutting_j, b.sys.walls()[0].wear.cutting_j);
+}
+
+// When the list's bound trips, only the particles that moved more than
+// relist_above of it get new references and their pairs found again
+// (docs/dem.md "Relisting the movers").  The lists still hold every pair
+// that can touch, so the state must be the full rebuilds' to the last bit:
+// a mover's pair left out (or one kept from its old reference) shows as a
+// missed or late contact.
+TEST(History, RelistingTheMoversChangesNothing) {
+  const FedStream full = fed_stream(false, 0.0);
+  const FedStream part = fed_stream(false, 0.75);
+  EXPECT_EQ(full.sys.relist_count(), 0);
+  EXPECT_GT(part.sys.relist_count(), 20);
+  EXPECT_GT(part.sys.relisted_particles(), 200);
+  // fewer full rebuilds, and each relist touched only part of the stream
+  EXPECT_LT(part.sys.rebuild_count(), full.sys.rebuild_count())
+      << part.sys.rebuild_count() << " vs " << full.sys.rebuild_count() << " rebuilds";
+  EXPECT_GT(part.contacts, 1000);
+  ASSERT_EQ(part.sys.size(), full.sys.size());
+  for (size_t i = 0; i < part.sys.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(part.sys.position(i)[k], full.sys.position(i)[k]) << i << "," << k;  // bitwise
+      ASSERT_EQ(part.sys.velocity(i)[k], full.sys.velocity(i)[k]) << i << "," << k;
+      ASSERT_EQ(part.sys.omega(i)[k], full.sys.omega(i)[k]) << i << "," << k;
+    }
+  EXPECT_EQ(part.sys.walls()[0].wear.archard_m3, full.sys.walls()[0].wear.archard_m3);
+  EXPECT_EQ(part.sys.walls()[0].wear.cutting_j, full.sys.walls()[0].wear.cutting_j);
 }
