@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <fstream>
@@ -349,10 +350,24 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
                 opts.progress);
   if (!opts.quiet && !(bar && bar->enabled()))  // a log file, or cases side by side
     fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
+  // In a log, a line every log_every_s wall seconds says how far the case is.
+  const bool log_lines = !opts.quiet && !(bar && bar->enabled()) && opts.log_every_s > 0;
+  const auto started = std::chrono::steady_clock::now();
+  auto last_line = started;
   cr.result = run_chute_case(
       d.params, s.op, f, seed,
-      [&](double t, double, size_t n) {
+      [&](double t, double end, size_t n) {
         if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
+        if (!log_lines) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last_line).count() < opts.log_every_s) return;
+        last_line = now;
+        const std::string target = f.steady_auto && end >= f.sim_time_s
+                                       ? fmt::format("no steady state yet, at most {:.2f} s", f.sim_time_s)
+                                       : fmt::format("window ends at {:.3f} s", end);
+        fmt::print(stderr, "[{}/{}] {} {} seed {}: t = {:.3f} s ({}), {} particles, {:.1f} min wall\n", index,
+                   total, d.name, to_string(level), seed, t, target, n,
+                   std::chrono::duration<double>(now - started).count() / 60.0);
       },
       [&](const StepRetry& r, double dt_next) {
         if (!opts.quiet)
@@ -613,6 +628,8 @@ void write_plots(const StudySpec& s, const fs::path& out, const std::vector<Case
 }  // namespace
 
 nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOptions& opts) {
+  require(opts.log_every_s >= 0, "--log-every", opts.log_every_s,
+          "must be >= 0 (wall seconds between a case's log lines; 0: none)");
   fs::create_directories(out);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Fidelity> levels = s.kind == StudyKind::validation ? s.fidelities : std::vector<Fidelity>{s.fidelity};

@@ -66,6 +66,9 @@ struct StudyOptions {
   /// Cases run side by side (each with its share of the OpenMP threads);
   /// 0: one per core, capped by the number of cases.
   int jobs = 1;
+  /// Cases without the progress line (a log file, or side by side) print a
+  /// line with their simulated time every this many wall seconds (0: never).
+  double log_every_s = 60;
 };
 
 /// The number of cases a study runs side by side for a requested `jobs`

@@ -16,6 +16,7 @@ void add_study_command(CLI::App& app) {
     std::string file, out, fidelity;
     bool progress = false, quiet = false;
     int jobs = 0;
+    double log_every = 60;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("file", o->file, "study TOML file (e.g. studies/s3_base.toml)")->required();
@@ -25,11 +26,14 @@ void add_study_command(CLI::App& app) {
   sub->add_flag("--quiet", o->quiet, "no per-case log lines");
   sub->add_option("-j,--jobs", o->jobs,
                   "cases run side by side, each with its share of the OpenMP threads (default 0: one per core)");
+  sub->add_option("--log-every", o->log_every,
+                  "without the progress line (a log, or cases side by side): a line per running case every "
+                  "this many wall seconds (0: none)");
   sub->callback([o] {
     std::optional<studies::Fidelity> f;
     if (!o->fidelity.empty()) f = studies::fidelity_from_string("--fidelity", o->fidelity);
     const studies::StudySpec spec = studies::load_study(o->file, f);
-    const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet, o->jobs});
+    const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet, o->jobs, o->log_every});
     auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
     if (summary.contains("reduction_percent"))
       fmt::print("{}: {} fidelity, wear reduction {:.1f} % (bionic {} vs smooth {}), throughput ratio {:.3f}; "

@@ -382,6 +382,35 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   fs::remove_all(base);
 }
 
+TEST(Study, CasesInALogSayHowFarTheyAre) {
+  // Without a TTY (here: stderr captured) cases side by side get no
+  // progress bar; each prints its simulated time every log_every_s wall
+  // seconds instead, and nothing of the kind with log_every_s = 0.
+  const std::string text = std::string(kHead) +
+                           "name = \"log\"\nwrite_vtk = false\nwrite_stl = false\n"
+                           "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "log.toml");
+  const fs::path base = fs::temp_directory_path() / fmt::format("bw_study_log_{}", ::getpid());
+  fs::remove_all(base);
+  StudyOptions logged{false, false, 2, 1e-9}, silent{false, false, 2, 0};
+  testing::internal::CaptureStderr();
+  run_study(s, base / "logged", logged);
+  const std::string a = testing::internal::GetCapturedStderr();
+  testing::internal::CaptureStderr();
+  run_study(s, base / "silent", silent);
+  const std::string b = testing::internal::GetCapturedStderr();
+  EXPECT_THROW(run_study(s, base / "bad", StudyOptions{false, true, 1, -1}), InputError);
+  EXPECT_FALSE(fs::exists(base / "bad"));  // refused before anything is written
+  fs::remove_all(base);
+  for (const char* c : {"loading_smooth fast seed 1: t = ", "abrasive_g2 fast seed 1: t = "}) {
+    SCOPED_TRACE(c);
+    EXPECT_NE(a.find(c), std::string::npos) << a.substr(0, 2000);
+    EXPECT_EQ(b.find(c), std::string::npos);
+  }
+  EXPECT_NE(a.find("(window ends at 0.030 s)"), std::string::npos);  // the fixed window's end
+  EXPECT_NE(b.find("abrasive_g2 fast seed 1: started"), std::string::npos);  // start and end lines stay
+}
+
 TEST(Study, OneFactorSectionGroupsDesignsByTheParameterTheyChange) {
   // A compare study with group 2 and two one-factor variants (a0 = 2, b0 = 3)
   // gets a wear-vs-parameter table per parameter, with group 2 in each.
