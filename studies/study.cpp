@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -229,6 +230,13 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   for (double r : radii) {
     require(r > 0, "operating.radii_mm", r, "radii must be > 0 (mm)");
     op.radii_m.push_back(r * 1e-3);
+  }
+  require(!op.radii_m.empty(), "operating.radii_mm", "[]", "needs at least one radius (mm)");
+  {
+    const double dmax_mm = 2e3 * *std::max_element(op.radii_m.begin(), op.radii_m.end());
+    const std::string rule = fmt::format("the factory box must be wider than the largest particle ({:g} mm)", dmax_mm);
+    require(op.factory_height_m * 1e3 > dmax_mm, "operating.factory_height_mm", op.factory_height_m * 1e3, rule);
+    require(op.factory_depth_m * 1e3 > dmax_mm, "operating.factory_depth_mm", op.factory_depth_m * 1e3, rule);
   }
   op.mass_fractions = ok.numbers("mass_fractions", op.mass_fractions);
   if (op.mass_fractions.size() != op.radii_m.size())
@@ -712,6 +720,22 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                                    "\"Reduced-step reruns\")",
                                    r.design, to_string(r.level), r.seed, retries.front().dt_s * 1e6, r.result.dt_s * 1e6));
   }
+  // A factory box too crowded to insert the feed: the case ran at a lower
+  // feed than asked, which moves its wear and flow.
+  nlohmann::json short_fed = nlohmann::json::array();
+  for (const CaseRun& r : runs) {
+    if (r.result.feed_shortfalls == 0) continue;
+    const double fed = r.result.feed_rate_kg_s * r.result.scale_to_full;
+    short_fed.push_back({{"case", r.dir.filename().string()},
+                         {"feed_shortfalls", r.result.feed_shortfalls},
+                         {"fed_kg_s", fed},
+                         {"feed_kg_s", s.op.feed_kg_s}});
+    warnings.push_back(fmt::format("{} {} seed {}: the factory box was too crowded to insert the feed in {} feed "
+                                   "intervals; it fed {:.2f} kg/s over the run against {:.2f} kg/s asked ({:+.1f} %): "
+                                   "a larger factory box (factory_height_mm, factory_depth_mm) feeds it",
+                                   r.design, to_string(r.level), r.seed, r.result.feed_shortfalls, fed, s.op.feed_kg_s,
+                                   100.0 * (fed / s.op.feed_kg_s - 1.0)));
+  }
   // STL of every design (closed liner solid, CGAL-checked).
   if (s.write_stl) {
     for (const StudyDesign* d : designs) {
@@ -1007,6 +1031,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
     }
   summary["warnings"] = warnings;
   summary["reduced_step_cases"] = reduced;
+  summary["short_fed_cases"] = short_fed;
   summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary["config"] = s.resolved;
   summary["metadata"] = run_metadata();

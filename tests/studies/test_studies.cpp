@@ -186,6 +186,13 @@ TEST(StudyFile, BadInputNamesKeyValueAndRule) {
   EXPECT_NE(error_of(std::string(kHead) + "[operating]\nrestitution_pw = 1.5\n").find("(0, 1]"), std::string::npos);
   EXPECT_NE(error_of(std::string(kHead) + "[operating]\nmass_fractions = [0.5, 0.2, 0.2]\n").find("sum to 1"),
             std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nfactory_depth_mm = 6\n")
+                .find("operating.factory_depth_mm = 6: the factory box must be wider than the largest particle (8 mm)"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nfactory_height_mm = 0\n").find("operating.factory_height_mm"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\nradii_mm = []\nmass_fractions = []\n").find("operating.radii_mm"),
+            std::string::npos);
   EXPECT_NE(error_of(std::string(kHead) + "[fidelity.fast]\nwindow_s = [0.5]\n").find("fidelity.fast.window_s"),
             std::string::npos);
   EXPECT_NE(error_of("[study]\nsmooth = \"designs/nope.toml\"\ndesigns = [\"designs/abrasive_g2.toml\"]\n")
@@ -380,6 +387,25 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   EXPECT_EQ(study_jobs(3, 2), 2);
   EXPECT_THROW(study_jobs(-1, 2), InputError);
   fs::remove_all(base);
+}
+
+TEST(Study, AShortFedCaseIsReported) {
+  // A factory box barely wider than the largest particle cannot insert the
+  // S3 feed: the report and summary.json say which case ran short and by
+  // how much; the default box feeds it in full (no entry).
+  const std::string tail = "write_vtk = false\nwrite_stl = false\n[fidelity.fast]\nsim_time_s = 0.03\n"
+                           "window_s = [0.01, 0.03]\n";
+  const ShortStudy narrow = run_short_study(std::string(kHead) + "name = \"narrow\"\n" + tail +
+                                                "[operating]\nfactory_height_mm = 10\nfactory_depth_mm = 10\n",
+                                            "narrow");
+  ASSERT_EQ(narrow.summary["short_fed_cases"].size(), 2u);
+  const nlohmann::json& c = narrow.summary["short_fed_cases"][0];
+  EXPECT_GT(c["feed_shortfalls"].get<int>(), 0);
+  EXPECT_LT(c["fed_kg_s"].get<double>(), 0.9 * c["feed_kg_s"].get<double>());
+  EXPECT_NE(narrow.report.find("the factory box was too crowded to insert the feed"), std::string::npos);
+  const ShortStudy wide = run_short_study(std::string(kHead) + "name = \"wide\"\n" + tail, "wide");
+  EXPECT_TRUE(wide.summary["short_fed_cases"].empty());
+  EXPECT_EQ(wide.report.find("too crowded"), std::string::npos);
 }
 
 TEST(Study, CasesInALogSayHowFarTheyAre) {
