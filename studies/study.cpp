@@ -356,10 +356,10 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
   if (show_bar)
     bar.emplace(fmt::format("[{}/{}] {} {} seed {}", index, total, d.name, to_string(level), seed), f.sim_time_s,
                 opts.progress);
-  if (!opts.quiet && !(bar && bar->enabled()))  // a log file, or cases side by side
-    fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
+  const bool in_log = !opts.quiet && !(bar && bar->enabled());  // a log file, or cases side by side
+  if (in_log) fmt::print(stderr, "[{}/{}] {} {} seed {}: started\n", index, total, d.name, to_string(level), seed);
   // In a log, a line every log_every_s wall seconds says how far the case is.
-  const bool log_lines = !opts.quiet && !(bar && bar->enabled()) && opts.log_every_s > 0;
+  const bool log_lines = in_log && opts.log_every_s > 0;
   const auto started = std::chrono::steady_clock::now();
   auto last_line = started;
   cr.result = run_chute_case(
@@ -383,7 +383,7 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
                      index, total, d.name, to_string(level), seed, r.dt_s * 1e6, r.error, dt_next * 1e6);
       });
   if (bar) bar->finish(fmt::format("{:.0f} s wall", cr.result.wall_s));
-  if (!opts.quiet && !(bar && bar->enabled()))
+  if (in_log)
     fmt::print(stderr, "[{}/{}] {} {} seed {}: {:.1f} s wall, {:.3g} particle-steps/s, window {:.2f}-{:.2f} s{}\n",
                index, total, d.name, to_string(level), seed, cr.result.wall_s,
                cr.result.particle_steps / cr.result.wall_s, cr.result.window_begin_s,

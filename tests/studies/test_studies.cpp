@@ -41,6 +41,12 @@ FidelitySettings short_s3(double begin, double end) {
   f.steady_auto = false;
   return f;
 }
+/// An empty scratch folder bw_study_<name>_<pid> under the temp directory.
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_{}_{}", name, ::getpid());
+  fs::remove_all(dir);
+  return dir;
+}
 /// A short study from TOML text, run into a fresh temp folder: its summary
 /// and report.md.  The folder is removed after the run.
 struct ShortStudy {
@@ -50,8 +56,7 @@ struct ShortStudy {
 };
 ShortStudy run_short_study(const std::string& text, const std::string& name) {
   const StudySpec s = study_from_toml_text(text, kStudies, name + ".toml");
-  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_{}_{}", name, ::getpid());
-  fs::remove_all(dir);
+  const fs::path dir = scratch_dir(name);
   ShortStudy r;
   r.summary = run_study(s, dir, StudyOptions{false, true, 0});
   std::ifstream md(dir / "report.md");
@@ -357,8 +362,7 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
                            "name = \"jobs\"\nwrite_vtk = false\nwrite_stl = false\n"
                            "[fidelity.fast]\nsim_time_s = 0.05\nwindow_s = [0.02, 0.05]\n";
   const StudySpec s = study_from_toml_text(text, kStudies, "jobs.toml");
-  const fs::path base = fs::temp_directory_path() / fmt::format("bw_study_jobs_{}", ::getpid());
-  fs::remove_all(base);
+  const fs::path base = scratch_dir("jobs");
   StudyOptions one{false, true, 1}, two{false, true, 2};
   const nlohmann::json a = run_study(s, base / "one", one);
   const nlohmann::json b = run_study(s, base / "two", two);
@@ -416,8 +420,7 @@ TEST(Study, CasesInALogSayHowFarTheyAre) {
                            "name = \"log\"\nwrite_vtk = false\nwrite_stl = false\n"
                            "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
   const StudySpec s = study_from_toml_text(text, kStudies, "log.toml");
-  const fs::path base = fs::temp_directory_path() / fmt::format("bw_study_log_{}", ::getpid());
-  fs::remove_all(base);
+  const fs::path base = scratch_dir("log");
   StudyOptions logged{false, false, 2, 1e-9}, silent{false, false, 2, 0};
   testing::internal::CaptureStderr();
   run_study(s, base / "logged", logged);
@@ -466,8 +469,7 @@ TEST(Study, AFailedCaseDoesNotStopTheOthers) {
                            "name = \"bad\"\nwrite_vtk = false\nwrite_stl = false\n[fidelity.fast]\n"
                            "sim_time_s = 0.06\nwindow_s = [0.02, 0.06]\ndt_s = 2e-3\n";
   const StudySpec s = study_from_toml_text(text, kStudies, "bad.toml");
-  const fs::path dir = fs::temp_directory_path() / fmt::format("bw_study_bad_{}", ::getpid());
-  fs::remove_all(dir);
+  const fs::path dir = scratch_dir("bad");
   EXPECT_THROW(run_study(s, dir, StudyOptions{false, true, 1}), InputError);
   std::ifstream in(dir / "failed_cases.json");
   ASSERT_TRUE(in.good());
