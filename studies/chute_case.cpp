@@ -128,7 +128,7 @@ bool SteadyDetector::add(double t, double fed_kg, double outlet_kg, double holdu
 }
 
 nlohmann::json fidelity_to_json(const FidelitySettings& f) {
-  return {{"level", to_string(f.level)},
+  nlohmann::json j = {{"level", to_string(f.level)},
           {"slice_width_m", f.slice_width_m},
           {"sim_time_s", f.sim_time_s},
           {"steady", f.steady_auto ? "auto" : "fixed"},
@@ -143,6 +143,8 @@ nlohmann::json fidelity_to_json(const FidelitySettings& f) {
           {"series_every_s", f.series_every_s},
           {"skin_m", f.skin_m},
           {"wall_skin_m", f.wall_skin_m}};
+  if (f.thesis_like_coarse) j["thesis_like_coarse"] = true;  // only when set: older case folders stay comparable
+  return j;
 }
 
 FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
@@ -175,6 +177,7 @@ FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
   f.series_every_s = k.number("series_every_s", f.series_every_s);
   if (auto sk = k.number("skin_mm")) f.skin_m = *sk * 1e-3;
   if (auto sk = k.number("wall_skin_mm")) f.wall_skin_m = *sk * 1e-3;
+  f.thesis_like_coarse = k.boolean("thesis_like_coarse", f.thesis_like_coarse);
   return spec;
 }
 
@@ -364,8 +367,8 @@ mesher::WallMesh cached_wall_mesh(const design::Design& d, const mesher::MeshOpt
   static std::mutex mu;
   static std::map<std::string, mesher::WallMesh> cache;
   const std::string key = design::design_to_toml(d.params) +
-                          fmt::format("|{}|{}|{}|{}", mo.max_edge_m, mo.slice_width_m, mo.include_sides,
-                                      mo.chord_error_m);
+                          fmt::format("|{}|{}|{}|{}|{}", mo.max_edge_m, mo.slice_width_m, mo.include_sides,
+                                      mo.chord_error_m, mo.thesis_like_coarse);
   std::lock_guard<std::mutex> lock(mu);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
@@ -455,6 +458,7 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   mesher::MeshOptions mo;
   mo.max_edge_m = fid.max_edge_m;
   mo.chord_error_m = fid.chord_error_m;
+  mo.thesis_like_coarse = fid.thesis_like_coarse;
   if (slice) {
     mo.slice_width_m = fid.slice_width_m;
     mo.include_sides = false;

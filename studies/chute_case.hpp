@@ -101,6 +101,7 @@ struct FidelitySettings {
   double series_every_s = 0.01;   ///< time-series cadence
   double skin_m = 0;              ///< Verlet skin; 0 = 0.3 x the largest radius
   double wall_skin_m = 0;         ///< wall-candidate skin; 0 = 1 x the Verlet skin
+  bool thesis_like_coarse = false;  ///< bumps as coarse as the thesis's meshes (mesher option; docs/geometry.md)
 };
 /// A study's or an optimisation's fidelity keys over the defaults of a
 /// level.  The slice width depends on the design's texture period, so

@@ -348,6 +348,28 @@ TEST(ChuteCase, SameSeedSameResult) {
   EXPECT_GT(a.archard_m3, 0.0);
 }
 
+TEST(ChuteCase, ThesisLikeCoarseMeshesTheBumpsCoarser) {
+  // [fidelity.*] thesis_like_coarse = true meshes the texture as the
+  // thesis's 2 mm facets do (docs/geometry.md): fewer triangles for the
+  // same design; the key enters the case configuration only when set.
+  const StudySpec s = study_from_toml_text(
+      "[study]\nscenario = \"s4\"\nsmooth = \"designs/impact_smooth.toml\"\ndesigns = [\"designs/erosive_g2.toml\"]\n"
+      "[fidelity.fast]\nthesis_like_coarse = true\nsim_time_s = 0.004\nwindow_s = [0.002, 0.004]\n",
+      kStudies, "coarse.toml");
+  const StudyDesign& g2 = s.designs.front();
+  FidelitySettings coarse = resolve_fidelity(s, Fidelity::fast, g2.params);
+  ASSERT_TRUE(coarse.thesis_like_coarse);
+  FidelitySettings fine = coarse;
+  fine.thesis_like_coarse = false;
+  EXPECT_EQ(fidelity_to_json(coarse).value("thesis_like_coarse", false), true);
+  EXPECT_FALSE(fidelity_to_json(fine).contains("thesis_like_coarse"));
+  const ChuteCaseResult a = run_chute_case(g2.params, s.op, coarse, 1);
+  const ChuteCaseResult b = run_chute_case(g2.params, s.op, fine, 1);
+  const size_t na = a.mesh.num_triangles(), nb = b.mesh.num_triangles();
+  EXPECT_LT(na, nb * 3 / 4) << na << " vs " << nb;
+  EXPECT_GT(na, 0u);
+}
+
 TEST(ChuteCase, WrongChuteForScenarioIsAnError) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
   EXPECT_THROW(run_chute_case(p, s3_operating_point(), default_fidelity(Scenario::s3_loading, Fidelity::fast, 0), 1),
