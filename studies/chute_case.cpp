@@ -216,6 +216,12 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"scale_to_full", scale_to_full},
           {"triangles", mesh.num_triangles()},
           {"max_particles", max_particles},
+          {"work_per_step",
+           {{"particles", work.particles},
+            {"pair_entries", work.pair_entries},
+            {"pair_contacts", work.pair_contacts},
+            {"wall_candidates", work.wall_candidates},
+            {"wall_contacts", work.wall_contacts}}},
           {"steps", steps},
           {"particle_steps", particle_steps},
           {"wall_s", wall_s},
@@ -257,6 +263,11 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.max_depth_rate_m_s = j["max_depth_rate_m_s"];
   r.scale_to_full = j["scale_to_full"];
   r.max_particles = j["max_particles"];
+  if (j.contains("work_per_step")) {
+    const auto& w = j["work_per_step"];
+    r.work = {w.value("particles", 0.0), w.value("pair_entries", 0.0), w.value("pair_contacts", 0.0),
+              w.value("wall_candidates", 0.0), w.value("wall_contacts", 0.0)};
+  }
   r.steps = j["steps"];
   r.particle_steps = j["particle_steps"];
   r.wall_s = j["wall_s"];
@@ -586,6 +597,7 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   const int series_every = std::max(1, static_cast<int>(std::lround(fid.series_every_s / chunk_s)));
   std::vector<double> a0, c0, d0, in0, it0;  // per-triangle snapshot at window start
   double outlet0 = 0, fn_sum = 0, ft_sum = 0;
+  ChuteCaseResult::Work work;  // sums over the window's chunk ends
   std::int64_t f_samples = 0;
   bool in_window = false;
   const dem::Wall& wall = sys.walls()[0];
@@ -649,6 +661,11 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
     }
     if (in_window && t <= win_e + 1e-12) {
       fn_sum += sys.last_totals().fn;
+      work.particles += static_cast<double>(sys.size());
+      work.pair_entries += static_cast<double>(sys.neighbor_count());
+      work.pair_contacts += static_cast<double>(sys.last_totals().pair_contacts);
+      work.wall_candidates += static_cast<double>(sys.wall_candidate_count());
+      work.wall_contacts += static_cast<double>(sys.last_totals().wall_contacts);
       ft_sum += sys.last_totals().ft;
       ++f_samples;
       if ((c + 1) % check_every == 0) {
@@ -710,6 +727,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   if (f_samples > 0) {
     res.mean_fn_n = fn_sum / static_cast<double>(f_samples);
     res.mean_ft_n = ft_sum / static_cast<double>(f_samples);
+    const double ns = static_cast<double>(f_samples);
+    res.work = {work.particles / ns, work.pair_entries / ns, work.pair_contacts / ns, work.wall_candidates / ns,
+                work.wall_contacts / ns};
   }
   // Liner's critical spot: wear depth rate binned along s (25 mm bins over
   // the bottom), so single small triangles do not dominate.

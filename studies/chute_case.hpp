@@ -174,6 +174,12 @@ struct ChuteCaseResult {
   mesher::WallMesh mesh;                ///< the wall
   std::vector<double> tri_wear_m3;      ///< per triangle, window (abrasive: Archard; erosive: impact volume)
   std::size_t max_particles = 0;
+  /// Window means, sampled at every chunk end, of the DEM's per-step work:
+  /// particles, pair-list entries and touching pairs, wall candidates
+  /// (particle, triangle) and wall contacts (docs/benchmarks.md).
+  struct Work {
+    double particles = 0, pair_entries = 0, pair_contacts = 0, wall_candidates = 0, wall_contacts = 0;
+  } work;
   std::int64_t steps = 0;
   double particle_steps = 0, wall_s = 0;
   /// Pair-list rebuilds, wall-candidate refreshes and insertions listed

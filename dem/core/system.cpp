@@ -188,9 +188,6 @@ void System::remove_particles(const std::vector<char>& remove) {
     return;
   }
   const size_t m = new2old.size();
-  pf_.resize(nb_j_.size());
-  ti_.resize(nb_j_.size());
-  tj_.resize(nb_j_.size());
   build_reverse_index();
   std::vector<uint32_t> ws(m + 1, 0), wt;
   std::vector<uint16_t> ww;
@@ -353,12 +350,6 @@ void System::rebuild(bool reorder, bool walls) {
       }
     }
   }
-  // Per-pair scratch: written by compute_forces for touching pairs and read
-  // only where nb_touch_ is set, so it needs no zeroing (a chute rebuilds
-  // every ~15 steps; zeroing 72 bytes per pair each time cost ~20 % of it).
-  pf_.resize(np);
-  ti_.resize(np);
-  tj_.resize(np);
   build_reverse_index();
 
   if (walls) refresh_wall_candidates();
@@ -567,9 +558,6 @@ void System::list_new_particles(bool walls) {
   nb_j_ = std::move(nj);
   nb_xi_ = std::move(nxi);
   nb_touch_ = std::move(ntouch);
-  pf_.resize(np);
-  ti_.resize(np);
-  tj_.resize(np);
   build_reverse_index();
   if (walls) {  // the candidates cover particles 0 .. n0-1 (wc_start_ has n0 + 1 entries)
     std::vector<uint32_t> tmp;
@@ -663,10 +651,6 @@ bool System::relist_movers(const Vec3& u, double limit) {
   nb_j_ = std::move(nj);
   nb_xi_ = std::move(nxi);
   nb_touch_ = std::move(ntouch);
-  const size_t np = nb_j_.size();
-  pf_.resize(np);
-  ti_.resize(np);
-  tj_.resize(np);
   build_reverse_index();
   return true;
 }
@@ -791,7 +775,7 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     const uint32_t t = wc_tri_[k];
     // The closest point lies in the triangle's plane, so (q - cp).n is the
     // plane distance: behind the plane or a radius away means no contact.
-    const double pd = dot(q - W.v0(t), W.normal(t));
+    const double pd = dot(q - W.plane_point(t), W.normal(t));
     if (pd <= 0 || pd >= r) continue;
     const ClosestPoint cp = closest_point_on_triangle(q, W.v0(t), W.v1(t), W.v2(t));
     const Vec3 d = q - cp.point;
@@ -986,8 +970,21 @@ int System::compute_forces(bool kick) {
   for (auto& v : thread_rec_) v.clear();
   std::vector<StepTotals> ttot(static_cast<size_t>(nt));
   const Vec3 g = params_.gravity;
+  if (nb_out_.size() < nb_j_.size()) nb_out_.resize(nb_j_.size());
+  if (thread_out_.size() < static_cast<size_t>(nt)) {
+    thread_out_.resize(static_cast<size_t>(nt));
+    thread_out_k_.resize(static_cast<size_t>(nt));
+  }
+  std::vector<size_t> out_base(static_cast<size_t>(nt) + 1, 0);
+  const PairOut* outp = nullptr;
 #pragma omp parallel if (n >= params_.parallel_min)
   {
+    const int tid = thread_id();
+    const bool several = omp_get_num_threads() > 1;
+    std::vector<PairOut>& my_out = thread_out_[static_cast<size_t>(tid)];
+    std::vector<uint32_t>& my_k = thread_out_k_[static_cast<size_t>(tid)];
+    my_out.clear();
+    my_k.clear();
 #pragma omp for schedule(static) reduction(+ : pair_contacts)
     for (size_t i = 0; i < n; ++i) {
       const Vec3 xi = x_[i];
@@ -1000,7 +997,6 @@ int System::compute_forces(bool kick) {
         if (d2 >= rs * rs) {
           if (nb_touch_[k]) {
             nb_touch_[k] = 0;
-            pf_[k] = ti_[k] = tj_[k] = Vec3{};
             nb_xi_[k] = Vec3{};
           }
           continue;
@@ -1023,14 +1019,28 @@ int System::compute_forces(bool kick) {
         geo.w_rel = w_[i] - w_[j];
         const PairCoeffs& pc = mats_.coeffs(mat_[i], mat_[j]);
         const ContactForce cf = evaluate_contact(model, geo, pc, nb_xi_[k], dt);
-        pf_[k] = cf.force;
         // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
         const Vec3 nxf = cross(nrm, cf.force);
-        ti_[k] = nxf * (-ai) + cf.roll_torque;
-        tj_[k] = nxf * (-aj) - cf.roll_torque;
+        nb_out_[k] = static_cast<uint32_t>(my_out.size());
+        my_out.push_back({cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque});
+        if (several) my_k.push_back(k);
       }
     }
-    const int tid = thread_id();
+    // Several threads: pack their slots into one array, in thread order.
+    if (several) {
+#pragma omp single
+      {
+        for (int t = 0; t < nt; ++t) out_base[t + 1] = out_base[t] + thread_out_[static_cast<size_t>(t)].size();
+        out_.resize(out_base[static_cast<size_t>(nt)]);
+        outp = out_.data();
+      }
+      const size_t base = out_base[static_cast<size_t>(tid)];
+      std::copy(my_out.begin(), my_out.end(), out_.begin() + static_cast<std::ptrdiff_t>(base));
+      for (uint32_t k : my_k) nb_out_[k] += static_cast<uint32_t>(base);
+#pragma omp barrier
+    } else {
+      outp = my_out.data();
+    }
     std::vector<WearRecord>& rec = thread_rec_[static_cast<size_t>(tid)];
     StepTotals& tt = ttot[static_cast<size_t>(tid)];
 #pragma omp for schedule(static) reduction(max : bad)
@@ -1039,14 +1049,16 @@ int System::compute_forces(bool kick) {
       Vec3 T;
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
         if (!nb_touch_[k]) continue;
-        F += pf_[k];
-        T += ti_[k];
+        const PairOut& o = outp[nb_out_[k]];
+        F += o.f;
+        T += o.ti;
       }
       for (uint32_t q = rev_start_[i]; q < rev_start_[i + 1]; ++q) {
         const uint32_t k = rev_k_[q];
         if (!nb_touch_[k]) continue;
-        F -= pf_[k];
-        T += tj_[k];
+        const PairOut& o = outp[nb_out_[k]];
+        F -= o.f;
+        T += o.tj;
       }
       if (wc_start_[i] != wc_start_[i + 1]) wall_contacts_of(i, rec, tt, F, T);
       else ns_[i] = 0;
@@ -1358,7 +1370,7 @@ size_t System::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(xw0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
          b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
-         b(rev_k_) + b(nb_xi_) + b(pf_) + b(ti_) + b(tj_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
+         b(rev_k_) + b(nb_xi_) + b(nb_out_) + b(out_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
          b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(packed_) + b(flag_);
 }
 

@@ -163,6 +163,8 @@ class System {
   int64_t wall_refresh_count() const { return wall_refreshes_; }
   /// Particle-particle pairs in the current list (for bench statistics).
   size_t neighbor_count() const { return nb_j_.size(); }
+  /// (particle, triangle) wall candidates in the current list.
+  size_t wall_candidate_count() const { return wc_tri_.size(); }
 
   // --- sensors: planes counting mass crossing along their normal ---------
   int add_plane_sensor(const Vec3& point, const Vec3& normal);
@@ -260,8 +262,19 @@ class System {
   std::vector<uint8_t> ns_;
   // neighbour list (CSR, half), history and per-pair results
   std::vector<uint32_t> nb_start_, nb_j_, rev_start_, rev_k_;
-  std::vector<Vec3> nb_xi_, pf_, ti_, tj_;
+  std::vector<Vec3> nb_xi_;
   std::vector<uint8_t> nb_touch_;
+  /// Forces and torques of the touching pairs of the current step, packed
+  /// in pair order (compute_forces): nb_out_[k] is entry k's slot, valid
+  /// only where nb_touch_[k] is set.  Packing keeps the gather's reads in a
+  /// small array (a chute touches ~1 in 8 of its listed pairs).
+  struct PairOut {
+    Vec3 f, ti, tj;  ///< force on i; torques on i and on j
+  };
+  std::vector<uint32_t> nb_out_;
+  std::vector<PairOut> out_;                          ///< all threads' slots (several threads)
+  std::vector<std::vector<PairOut>> thread_out_;      ///< each thread's slots
+  std::vector<std::vector<uint32_t>> thread_out_k_;   ///< the entries they belong to
   // wall candidate list (CSR)
   std::vector<uint32_t> wc_start_, wc_tri_;
   std::vector<uint16_t> wc_wall_;

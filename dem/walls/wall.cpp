@@ -20,7 +20,7 @@ Wall::Wall(std::string name, mesher::WallMesh mesh, int material, WallMotion mot
   if (!mesh_.zone.empty() && mesh_.zone.size() != nt)
     throw bad_value("walls." + name_ + ".zone", mesh_.zone.size(), "needs one zone per triangle");
   tv_.resize(3 * nt);
-  tn_.resize(nt);
+  tp_.resize(nt);
   ta_.resize(nt);
   for (size_t t = 0; t < nt; ++t) {
     for (int k = 0; k < 3; ++k) {
@@ -32,7 +32,7 @@ Wall::Wall(std::string name, mesher::WallMesh mesh, int material, WallMotion mot
     }
     const Vec3 c = cross(v1(t) - v0(t), v2(t) - v0(t));
     ta_[t] = 0.5 * norm(c);
-    tn_[t] = normalized(c);
+    tp_[t] = {v0(t), normalized(c)};
   }
   const double an = norm(motion_.axis);
   if (motion_.omega_rad_s != 0 && an == 0)
@@ -94,18 +94,22 @@ std::vector<std::string> Wall::zone_names() const {
 }
 
 void Wall::build_bins(double reach) {
+  // Each triangle is listed in every cell its bounding box, grown by
+  // `reach`, overlaps: a query of reach <= `reach` then reads only the
+  // cell holding its point (most particles of a chute are in flight and
+  // find an empty cell at the cost of one lookup).
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (const auto& v : tv_)
     for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], v[k]);
-      hi[k] = std::max(hi[k], v[k]);
+      lo[k] = std::min(lo[k], v[k] - reach);
+      hi[k] = std::max(hi[k], v[k] + reach);
     }
   const size_t nt = num_triangles();
-  // cell: the largest query reach, so a query visits at most 3 cells per
-  // axis.  A chute surface fills few cells of its bounding box, so the cap
-  // (32 cells per triangle + 64k, 4 bytes each) is generous; it only grows
-  // the cells for huge, coarse meshes.
+  // cell: the bins' reach.  A chute surface fills few cells of its bounding
+  // box, so the cap (32 cells per triangle + 64k, 4 bytes each) is
+  // generous; it only grows the cells for huge, coarse meshes.
   bcell_ = reach;
+  breach_ = reach;
   for (;;) {
     double cells = 1;
     for (int k = 0; k < 3; ++k) {
@@ -120,11 +124,13 @@ void Wall::build_bins(double reach) {
   std::vector<uint32_t> count(ncell + 1, 0);
   auto cell_range = [&](size_t t, int* a, int* b) {
     for (int k = 0; k < 3; ++k) {
-      double mn = std::min({v0(t)[k], v1(t)[k], v2(t)[k]}), mx = std::max({v0(t)[k], v1(t)[k], v2(t)[k]});
+      const double mn = std::min({v0(t)[k], v1(t)[k], v2(t)[k]}) - reach;
+      const double mx = std::max({v0(t)[k], v1(t)[k], v2(t)[k]}) + reach;
       a[k] = std::clamp(static_cast<int>(std::floor((mn - bmin_[k]) / bcell_)), 0, bn_[k] - 1);
       b[k] = std::clamp(static_cast<int>(std::floor((mx - bmin_[k]) / bcell_)), 0, bn_[k] - 1);
     }
   };
+  // Two passes (count, fill) in triangle order: every cell's list ascends.
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
       bstart_.assign(ncell + 1, 0);
@@ -147,10 +153,12 @@ void Wall::build_bins(double reach) {
 }
 
 void Wall::query(const Vec3& p, double reach, std::vector<uint32_t>& out) const {
+  // Cells within `extra` of p: just p's own cell when reach <= the bins'.
+  const double extra = std::max(0.0, reach - breach_);
   int a[3], b[3];
   for (int k = 0; k < 3; ++k) {
-    a[k] = static_cast<int>(std::floor((p[k] - reach - bmin_[k]) / bcell_));
-    b[k] = static_cast<int>(std::floor((p[k] + reach - bmin_[k]) / bcell_));
+    a[k] = static_cast<int>(std::floor((p[k] - extra - bmin_[k]) / bcell_));
+    b[k] = static_cast<int>(std::floor((p[k] + extra - bmin_[k]) / bcell_));
     if (b[k] < 0 || a[k] >= bn_[k]) return;
     a[k] = std::max(a[k], 0);
     b[k] = std::min(b[k], bn_[k] - 1);
@@ -163,12 +171,13 @@ void Wall::query(const Vec3& p, double reach, std::vector<uint32_t>& out) const 
         const size_t c = (static_cast<size_t>(z) * bn_[1] + y) * bn_[0] + x;
         for (uint32_t k = bstart_[c]; k < bstart_[c + 1]; ++k) {
           const uint32_t t = bitems_[k];
-          const double pd = dot(p - v0(t), normal(t));  // plane distance bounds the distance
+          const double pd = dot(p - plane_point(t), normal(t));  // plane distance bounds the distance
           if (pd * pd >= r2) continue;
           const ClosestPoint cp = closest_point_on_triangle(p, v0(t), v1(t), v2(t));
           if (norm2(p - cp.point) < r2) out.push_back(t);
         }
       }
+  if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) return;  // one cell: ascending, no duplicates
   std::sort(out.begin() + static_cast<long>(first), out.end());
   out.erase(std::unique(out.begin() + static_cast<long>(first), out.end()), out.end());
 }

@@ -63,13 +63,18 @@ class Wall {
   const Vec3& v0(size_t t) const { return tv_[3 * t]; }
   const Vec3& v1(size_t t) const { return tv_[3 * t + 1]; }
   const Vec3& v2(size_t t) const { return tv_[3 * t + 2]; }
-  const Vec3& normal(size_t t) const { return tn_[t]; }
+  const Vec3& normal(size_t t) const { return tp_[t].normal; }
+  /// v0(t), kept beside the normal: the plane-distance tests of the
+  /// candidate loops read one cache line per triangle.
+  const Vec3& plane_point(size_t t) const { return tp_[t].point; }
   double area(size_t t) const { return ta_[t]; }
 
-  /// Builds the triangle bins for spheres up to radius `reach` (r + skin).
+  /// Builds the triangle bins for queries up to `reach` (r + skin): each
+  /// triangle is listed in the cells of its bounding box grown by `reach`.
   void build_bins(double reach);
   /// Appends to `out` the triangles whose distance to the body-frame point
-  /// p is below `reach` (sorted ascending, no duplicates).
+  /// p is below `reach` (sorted ascending, no duplicates).  Reads one cell
+  /// when reach is at most the bins' reach, more cells beyond it.
   void query(const Vec3& p_body, double reach, std::vector<uint32_t>& out) const;
 
   TriangleWear wear;
@@ -83,7 +88,11 @@ class Wall {
   mesher::WallMesh mesh_;
   int material_ = 0;
   WallMotion motion_;
-  std::vector<Vec3> tv_, tn_;
+  std::vector<Vec3> tv_;
+  struct alignas(64) TriPlane {
+    Vec3 point, normal;
+  };
+  std::vector<TriPlane> tp_;
   std::vector<double> ta_;
   // pose
   double angle_ = 0;
@@ -94,6 +103,7 @@ class Wall {
   // bins (body frame)
   Vec3 bmin_;
   double bcell_ = 1;
+  double breach_ = 0;  ///< reach the bins were built for
   int bn_[3] = {1, 1, 1};
   std::vector<uint32_t> bstart_, bitems_;
 };

@@ -11,6 +11,7 @@
 #include "dem/contact/registry.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
+#include "dem/walls/triangle.hpp"
 #include "design/util/error.hpp"
 #include "mesher/wall_mesh.hpp"
 
@@ -546,4 +547,30 @@ TEST(Blowup, HugeStepIsReportedWithParticleAndTime) {
     EXPECT_NE(m.find("particle id 0"), std::string::npos) << m;
     EXPECT_NE(m.find("t = "), std::string::npos) << m;
   }
+}
+
+TEST(Walls, TriangleQueryAgreesWithBruteForce) {
+  // A tilted box of 3 mm triangles; the bins are built for a 5 mm reach, so
+  // queries up to 5 mm read one cell and larger ones several.
+  Wall w("box", make_box({-0.02, -0.015, -0.01}, {0.02, 0.015, 0.01}, 3e-3, true), 1);
+  const double bins_reach = 5e-3;
+  w.build_bins(bins_reach);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.03, 0.03);
+  std::uniform_real_distribution<double> ur(0.5e-3, 9e-3);
+  int hits = 0, multi = 0;
+  for (int q = 0; q < 3000; ++q) {
+    const Vec3 p{u(rng), u(rng), u(rng)};
+    const double reach = ur(rng);
+    std::vector<uint32_t> got;
+    w.query(p, reach, got);
+    std::vector<uint32_t> want;
+    for (uint32_t t = 0; t < w.num_triangles(); ++t)
+      if (norm2(p - closest_point_on_triangle(p, w.v0(t), w.v1(t), w.v2(t)).point) < reach * reach) want.push_back(t);
+    ASSERT_EQ(got, want) << "query " << q << " reach " << reach;
+    hits += !want.empty();
+    multi += reach > bins_reach && want.size() > 1;
+  }
+  EXPECT_GT(hits, 300);   // the points near the faces were tested
+  EXPECT_GT(multi, 100);  // and the several-cell path with its sort
 }

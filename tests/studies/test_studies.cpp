@@ -259,6 +259,18 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   EXPECT_GT(r.mean_fn_n, 0.0);
   EXPECT_GT(r.max_particles, 100u);
   EXPECT_EQ(r.seed, 7u);
+  // The DEM's work per step over the window: particles between none and
+  // the most at once, touching pairs and wall contacts among those listed,
+  // and the stream on the arc touches it; the JSON carries them back.
+  EXPECT_GT(r.work.particles, 0.0);
+  EXPECT_LE(r.work.particles, static_cast<double>(r.max_particles));
+  EXPECT_GT(r.work.pair_contacts, 0.0);
+  EXPECT_LT(r.work.pair_contacts, r.work.pair_entries);
+  EXPECT_GT(r.work.wall_contacts, 0.0);
+  EXPECT_LT(r.work.wall_contacts, r.work.wall_candidates);
+  const ChuteCaseResult back = ChuteCaseResult::from_json(r.to_json());
+  EXPECT_EQ(back.work.pair_contacts, r.work.pair_contacts);
+  EXPECT_EQ(back.work.wall_candidates, r.work.wall_candidates);
 }
 
 TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
