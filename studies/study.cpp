@@ -327,9 +327,18 @@ int study_jobs(int requested, int cases) {
 
 namespace {
 
+/// Cases side by side share the OpenMP threads: `busy` counts the workers
+/// still running a case, and a case takes total / busy threads once the
+/// others are done (the DEM is bitwise independent of the thread count, so
+/// this changes the wall time only).
+struct ThreadShare {
+  const std::atomic<int>* busy = nullptr;
+  int total = 1;
+};
+
 /// Runs (or reads back) one case.
 CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::uint64_t seed, const fs::path& out,
-                 const StudyOptions& opts, int index, int total, bool show_bar) {
+                 const StudyOptions& opts, int index, int total, bool show_bar, ThreadShare share = {}) {
   CaseRun cr;
   cr.design = d.name;
   cr.level = level;
@@ -362,9 +371,20 @@ CaseRun run_case(const StudySpec& s, const StudyDesign& d, Fidelity level, std::
   const bool log_lines = in_log && opts.log_every_s > 0;
   const auto started = std::chrono::steady_clock::now();
   auto last_line = started;
+  int threads = omp_get_max_threads();
   cr.result = run_chute_case(
       d.params, s.op, f, seed,
       [&](double t, double end, size_t n) {
+        if (share.busy) {
+          const int want = std::max(1, share.total / std::max(1, share.busy->load()));
+          if (want > threads) {
+            omp_set_num_threads(want);
+            threads = want;
+            if (in_log)
+              fmt::print(stderr, "[{}/{}] {} {} seed {}: the other cases are done, now on {} threads (at t = {:.3f} s)\n",
+                         index, total, d.name, to_string(level), seed, threads, t);
+          }
+        }
         if (bar) bar->update(t, fmt::format("t={:.3f}s {} particles", t, n));
         if (!log_lines) return;
         const auto now = std::chrono::steady_clock::now();
@@ -660,6 +680,8 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   const int jobs = study_jobs(opts.jobs, total);
   const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
   std::atomic<size_t> next{0};
+  const int threads_total = omp_get_max_threads();
+  std::atomic<int> busy{jobs};
   // A case that fails (a DEM blow-up, a design the mesher rejects) does not
   // stop the others: they finish and are kept, the failures are listed in
   // failed_cases.json, and the first failure is rethrown at the end.  A
@@ -668,11 +690,11 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   std::mutex error_mu;
   nlohmann::json failures = nlohmann::json::array();
   auto worker = [&] {
-    if (jobs > 1) omp_set_num_threads(threads_per_job);
     for (size_t i = next++; i < tasks.size(); i = next++) {
+      if (jobs > 1) omp_set_num_threads(threads_per_job);
       try {
         runs[i] = run_case(s, *tasks[i].design, tasks[i].level, tasks[i].seed, out, opts, static_cast<int>(i) + 1,
-                           total, jobs == 1);
+                           total, jobs == 1, jobs > 1 ? ThreadShare{&busy, threads_total} : ThreadShare{});
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mu);
         if (!error) error = std::current_exception();
@@ -685,6 +707,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                      to_string(tasks[i].level), tasks[i].seed, e.what());
       }
     }
+    busy.fetch_sub(1);  // no case left for this worker: its threads go to the others
   };
   if (jobs == 1) {
     worker();

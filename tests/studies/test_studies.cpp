@@ -1,6 +1,7 @@
 // Study layer: study-file validation, the chute case's factory/sink/sensor
 // bookkeeping on a short run, and the Roberts check of zone 2.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -425,6 +426,32 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   EXPECT_EQ(study_jobs(3, 2), 2);
   EXPECT_THROW(study_jobs(-1, 2), InputError);
   fs::remove_all(base);
+}
+
+TEST(Study, TheLastCaseTakesTheThreadsTheOthersFreed) {
+  // Four cases on two threads, two side by side, the first three read back
+  // from an earlier run: once the other worker has no case left, the case
+  // still running goes on with both threads, and it is the same case as
+  // when it ran alone on one thread.
+  const std::string text = std::string(kHead) +
+                           "name = \"share\"\nseeds = [1, 2]\nwrite_vtk = false\nwrite_stl = false\n"
+                           "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
+  const StudySpec s = study_from_toml_text(text, kStudies, "share.toml");
+  const fs::path base = scratch_dir("share");
+  const nlohmann::json one = run_study(s, base / "one", StudyOptions{false, true, 1});
+  fs::copy(base / "one", base / "two", fs::copy_options::recursive);
+  fs::remove_all(base / "two" / "cases" / "abrasive_g2_fast_seed2");  // the last case runs again
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  testing::internal::CaptureStderr();
+  const nlohmann::json two = run_study(s, base / "two", StudyOptions{false, false, 2, 0});
+  const std::string log = testing::internal::GetCapturedStderr();
+  omp_set_num_threads(saved);
+  fs::remove_all(base);
+  EXPECT_NE(log.find("abrasive_g2 fast seed 2: the other cases are done, now on 2 threads"), std::string::npos)
+      << log.substr(0, 3000);
+  EXPECT_EQ(one["bionic"]["per_seed_wear_volume_m3"], two["bionic"]["per_seed_wear_volume_m3"]);
+  EXPECT_EQ(one["bionic"]["outlet_rate_kg_s"], two["bionic"]["outlet_rate_kg_s"]);
 }
 
 TEST(Study, AShortFedCaseIsReported) {
