@@ -941,15 +941,16 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
     R.in = P.fn * dt * share;
     R.it = ftm * dt * share;
     R.count = P.is_new ? share : 0.0;
-    R.fn = P.fn * share;
-    R.ft = ftm * share;
     for (int q2 = 0; q2 < nb; ++q2) {
       R.tri = book[q2];
       R.wall = bookw[q2];
+      // The contact's whole force, on its first record only: compute_forces
+      // sums them over the records in particle order, so the step totals do
+      // not depend on the thread split (adding the zeros is exact).
+      R.fn = q2 == 0 ? P.fn : 0.0;
+      R.ft = q2 == 0 ? ftm : 0.0;
       rec.push_back(R);
     }
-    tot.fn += P.fn;
-    tot.ft += ftm;
     ++tot.wall_contacts;
   }
   ns_[i] = static_cast<uint8_t>(na);
@@ -1097,9 +1098,9 @@ int System::compute_forces(bool kick) {
       W.impulse_n_ns[R.tri] += R.in;
       W.impulse_t_ns[R.tri] += R.it;
       W.contacts[R.tri] += R.count;
+      totals_.fn += R.fn;
+      totals_.ft += R.ft;
     }
-    totals_.fn += ttot[static_cast<size_t>(t)].fn;
-    totals_.ft += ttot[static_cast<size_t>(t)].ft;
     totals_.wall_contacts += ttot[static_cast<size_t>(t)].wall_contacts;
   }
   return bad;

@@ -84,10 +84,12 @@ struct WearRecord {
   uint32_t tri;
   uint16_t wall;
   float share;
-  double archard, ec, ed, in, it, count, fn, ft;
+  double archard, ec, ed, in, it, count;
+  double fn, ft;  ///< the contact's normal / tangential force on its first record, 0 on the others
 };
 
-/// Per-step totals over all walls (for time series): sums of the shares.
+/// Per-step totals over all walls (for time series), summed in particle
+/// order: the same for any thread count.
 struct StepTotals {
   double fn = 0, ft = 0;  ///< sum of normal / tangential force magnitudes on walls [N]
   int64_t wall_contacts = 0;

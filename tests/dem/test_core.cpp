@@ -476,6 +476,41 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_TRUE(same_state(a, b));
 }
 
+TEST(Determinism, WallForceTotalsDoNotDependOnTheThreads) {
+  // The step's wall-force totals (the studies' mean forces) are summed in
+  // particle order: the same for one and two threads, here with a layer of
+  // 900 spheres sliding on a floor (contacts on both threads' particles).
+  auto layer = [] {
+    SimParams sp;
+    sp.dt = 2e-6;
+    sp.parallel_min = 64;
+    System s(ore_steel(0.5, 0.5, 0.1), sp);
+    s.add_wall(Wall("floor", make_plane({-0.1, -0.1, 0}, {0.2, 0, 0}, {0, 0.2, 0}, 5e-3), 1));
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int a = 0; a < 30; ++a)
+      for (int b = 0; b < 30; ++b) {
+        ParticleInit p;
+        p.radius = (a + b) % 2 ? 1.5e-3 : 2e-3;
+        p.position = {-0.09 + 6e-3 * a, -0.09 + 6e-3 * b, p.radius - 1e-6 * (1.5 + u(rng))};
+        p.velocity = {0.3 * u(rng), 0.3 * u(rng), 0.05 * u(rng)};
+        s.add_particle(p);
+      }
+    return s;
+  };
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  System a = layer();
+  a.run_steps(3);
+  omp_set_num_threads(2);
+  System b = layer();
+  b.run_steps(3);
+  omp_set_num_threads(saved);
+  EXPECT_GT(a.last_totals().wall_contacts, 600);
+  EXPECT_EQ(a.last_totals().fn, b.last_totals().fn);
+  EXPECT_EQ(a.last_totals().ft, b.last_totals().ft);
+}
+
 TEST(Determinism, ResultsDoNotDependOnWhenTheListsAreRebuilt) {
   // The lists only decide which pairs and triangles are tested, so a run
   // that rebuilds them every step must give the same state to the last bit.
