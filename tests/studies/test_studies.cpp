@@ -69,6 +69,14 @@ ShortStudy run_short_study(const std::string& text, const std::string& name) {
 const char* kHead =
     "[study]\nscenario = \"s3\"\nsmooth = \"designs/loading_smooth.toml\"\ndesigns = "
     "[\"designs/abrasive_g2.toml\"]\n";
+/// An S3 smooth-vs-group-2 study on a short fixed window, without VTK or
+/// STL output; `keys` are more [study] lines.
+StudySpec short_s3_study(const std::string& name, const std::string& keys, double sim_s, double w0, double w1) {
+  const std::string text = std::string(kHead) + "name = \"" + name + "\"\n" + keys +
+                           "write_vtk = false\nwrite_stl = false\n[fidelity.fast]\n" +
+                           fmt::format("sim_time_s = {}\nwindow_s = [{}, {}]\n", sim_s, w0, w1);
+  return study_from_toml_text(text, kStudies, name + ".toml");
+}
 }  // namespace
 
 TEST(StudyFile, ShippedStudiesParse) {
@@ -393,10 +401,7 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   // A two-case study (smooth, group 2) on a short fixed window, run one case
   // at a time and two side by side: the DEM does not depend on the thread
   // split, so every case and the summary must be identical.
-  const std::string text = std::string(kHead) +
-                           "name = \"jobs\"\nwrite_vtk = false\nwrite_stl = false\n"
-                           "[fidelity.fast]\nsim_time_s = 0.05\nwindow_s = [0.02, 0.05]\n";
-  const StudySpec s = study_from_toml_text(text, kStudies, "jobs.toml");
+  const StudySpec s = short_s3_study("jobs", "", 0.05, 0.02, 0.05);
   const fs::path base = scratch_dir("jobs");
   StudyOptions one{false, true, 1}, two{false, true, 2};
   const nlohmann::json a = run_study(s, base / "one", one);
@@ -433,10 +438,7 @@ TEST(Study, TheLastCaseTakesTheThreadsTheOthersFreed) {
   // from an earlier run: once the other worker has no case left, the case
   // still running goes on with both threads, and it is the same case as
   // when it ran alone on one thread.
-  const std::string text = std::string(kHead) +
-                           "name = \"share\"\nseeds = [1, 2]\nwrite_vtk = false\nwrite_stl = false\n"
-                           "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
-  const StudySpec s = study_from_toml_text(text, kStudies, "share.toml");
+  const StudySpec s = short_s3_study("share", "seeds = [1, 2]\n", 0.03, 0.01, 0.03);
   const fs::path base = scratch_dir("share");
   const nlohmann::json one = run_study(s, base / "one", StudyOptions{false, true, 1});
   fs::copy(base / "one", base / "two", fs::copy_options::recursive);
@@ -477,10 +479,7 @@ TEST(Study, CasesInALogSayHowFarTheyAre) {
   // Without a TTY (here: stderr captured) cases side by side get no
   // progress bar; each prints its simulated time every log_every_s wall
   // seconds instead, and nothing of the kind with log_every_s = 0.
-  const std::string text = std::string(kHead) +
-                           "name = \"log\"\nwrite_vtk = false\nwrite_stl = false\n"
-                           "[fidelity.fast]\nsim_time_s = 0.03\nwindow_s = [0.01, 0.03]\n";
-  const StudySpec s = study_from_toml_text(text, kStudies, "log.toml");
+  const StudySpec s = short_s3_study("log", "", 0.03, 0.01, 0.03);
   const fs::path base = scratch_dir("log");
   StudyOptions logged{false, false, 2, 1e-9}, silent{false, false, 2, 0};
   testing::internal::CaptureStderr();
