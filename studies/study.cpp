@@ -678,9 +678,9 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   // share of the OpenMP threads (the DEM is bitwise independent of the
   // thread count, so the results do not depend on the split).
   const int jobs = study_jobs(opts.jobs, total);
-  const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
-  std::atomic<size_t> next{0};
   const int threads_total = omp_get_max_threads();
+  const int threads_per_job = std::max(1, threads_total / jobs);
+  std::atomic<size_t> next{0};
   std::atomic<int> busy{jobs};
   // A case that fails (a DEM blow-up, a design the mesher rejects) does not
   // stop the others: they finish and are kept, the failures are listed in
