@@ -129,20 +129,20 @@ bool SteadyDetector::add(double t, double fed_kg, double outlet_kg, double holdu
 
 nlohmann::json fidelity_to_json(const FidelitySettings& f) {
   nlohmann::json j = {{"level", to_string(f.level)},
-          {"slice_width_m", f.slice_width_m},
-          {"sim_time_s", f.sim_time_s},
-          {"steady", f.steady_auto ? "auto" : "fixed"},
-          {"window_s", {f.window_begin_s, f.window_end_s}},
-          {"window_length_s", f.window_length_s},
-          {"steady_span_s", f.steady_span_s},
-          {"steady_tol", f.steady_tol},
-          {"stiffness_scale", f.stiffness_scale},
-          {"dt_s", f.dt_s},
-          {"max_edge_m", f.max_edge_m},
-          {"chord_error_m", f.chord_error_m},
-          {"series_every_s", f.series_every_s},
-          {"skin_m", f.skin_m},
-          {"wall_skin_m", f.wall_skin_m}};
+                      {"slice_width_m", f.slice_width_m},
+                      {"sim_time_s", f.sim_time_s},
+                      {"steady", f.steady_auto ? "auto" : "fixed"},
+                      {"window_s", {f.window_begin_s, f.window_end_s}},
+                      {"window_length_s", f.window_length_s},
+                      {"steady_span_s", f.steady_span_s},
+                      {"steady_tol", f.steady_tol},
+                      {"stiffness_scale", f.stiffness_scale},
+                      {"dt_s", f.dt_s},
+                      {"max_edge_m", f.max_edge_m},
+                      {"chord_error_m", f.chord_error_m},
+                      {"series_every_s", f.series_every_s},
+                      {"skin_m", f.skin_m},
+                      {"wall_skin_m", f.wall_skin_m}};
   if (f.thesis_like_coarse) j["thesis_like_coarse"] = true;  // only when set: older case folders stay comparable
   return j;
 }
@@ -661,12 +661,12 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
     }
     if (in_window && t <= win_e + 1e-12) {
       fn_sum += sys.last_totals().fn;
+      ft_sum += sys.last_totals().ft;
       work.particles += static_cast<double>(sys.size());
       work.pair_entries += static_cast<double>(sys.neighbor_count());
       work.pair_contacts += static_cast<double>(sys.last_totals().pair_contacts);
       work.wall_candidates += static_cast<double>(sys.wall_candidate_count());
       work.wall_contacts += static_cast<double>(sys.last_totals().wall_contacts);
-      ft_sum += sys.last_totals().ft;
       ++f_samples;
       if ((c + 1) % check_every == 0) {
         holdup_sum += holdup();
@@ -727,9 +727,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   if (f_samples > 0) {
     res.mean_fn_n = fn_sum / static_cast<double>(f_samples);
     res.mean_ft_n = ft_sum / static_cast<double>(f_samples);
-    const double ns = static_cast<double>(f_samples);
-    res.work = {work.particles / ns, work.pair_entries / ns, work.pair_contacts / ns, work.wall_candidates / ns,
-                work.wall_contacts / ns};
+    const double samples = static_cast<double>(f_samples);
+    res.work = {work.particles / samples, work.pair_entries / samples, work.pair_contacts / samples,
+                work.wall_candidates / samples, work.wall_contacts / samples};
   }
   // Liner's critical spot: wear depth rate binned along s (25 mm bins over
   // the bottom), so single small triangles do not dominate.

@@ -20,6 +20,34 @@ namespace bionicwear::dem {
 namespace {
 
 inline int thread_id() { return omp_get_thread_num(); }
+
+// Thread t's share [lo, hi) of the particles 0 .. n-1 when the loop's cost
+// is uneven (a chute's near-wall particles sit together after a re-sort):
+// contiguous and in thread order, so that per-thread buffers joined in
+// thread order are in particle order (the wear booking, the candidate
+// lists), split where the cost `cum(i)` of particles 0 .. i-1 (non-
+// decreasing) reaches t / nt of the total.  Every thread computes the same
+// boundaries, so neighbours' shares meet exactly.
+template <class Cum>
+std::pair<size_t, size_t> thread_range(size_t n, int t, int nt, const Cum& cum) {
+  if (nt <= 1) return {0, n};
+  const double total = cum(n);
+  auto split = [&](int s) -> size_t {
+    if (s <= 0) return 0;
+    if (s >= nt) return n;
+    const double target = total * s / nt;
+    size_t a = 0, b = n;  // the first i with cum(i) >= target
+    while (a < b) {
+      const size_t m = a + (b - a) / 2;
+      if (cum(m) < target)
+        a = m + 1;
+      else
+        b = m;
+    }
+    return a;
+  };
+  return {split(t), split(t + 1)};
+}
 }  // namespace
 
 System::System(MaterialTable materials, SimParams params) : mats_(std::move(materials)), params_(params) {
@@ -373,12 +401,18 @@ void System::bin_cells(const std::vector<Vec3>& pos, double rmax) {
   const double cut_max = 2 * rmax + skin_;
   double cs = 0.5 * cut_max;
   CellGrid& G = grid_;
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (size_t i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], pos[i][k]);
-      hi[k] = std::max(hi[k], pos[i][k]);
-    }
+  const bool par = n >= params_.parallel_min;
+  double lx = 1e300, ly = 1e300, lz = 1e300, hx = -1e300, hy = -1e300, hz = -1e300;
+#pragma omp parallel for schedule(static) reduction(min : lx, ly, lz) reduction(max : hx, hy, hz) if (par)
+  for (size_t i = 0; i < n; ++i) {
+    lx = std::min(lx, pos[i].x);
+    ly = std::min(ly, pos[i].y);
+    lz = std::min(lz, pos[i].z);
+    hx = std::max(hx, pos[i].x);
+    hy = std::max(hy, pos[i].y);
+    hz = std::max(hz, pos[i].z);
+  }
+  Vec3 lo{lx, ly, lz}, hi{hx, hy, hz};
   const int pa = params_.periodic_axis;
   const double plen = pa >= 0 ? params_.periodic_hi - params_.periodic_lo : 0;
   // Minimum image: a pair may meet through one image only.
@@ -406,12 +440,12 @@ void System::bin_cells(const std::vector<Vec3>& pos, double rmax) {
   const size_t ncell = static_cast<size_t>(G.dims[0]) * G.dims[1] * G.dims[2];
   cell_of_.resize(n);
   cell_start_.assign(ncell + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) if (par)
+  for (size_t i = 0; i < n; ++i)
     cell_of_[i] = static_cast<uint32_t>(
         (static_cast<size_t>(cell_coord(pos[i][2], 2)) * G.dims[1] + cell_coord(pos[i][1], 1)) * G.dims[0] +
         cell_coord(pos[i][0], 0));
-    ++cell_start_[cell_of_[i] + 1];
-  }
+  for (size_t i = 0; i < n; ++i) ++cell_start_[cell_of_[i] + 1];
   for (size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_items_.resize(n);
   // Packed copy in cell order (position, radius) for streaming scans.
@@ -584,68 +618,102 @@ void System::list_new_particles(bool walls) {
 bool System::relist_movers(const Vec3& u, double limit) {
   const size_t n = size();
   if (listed_n_ != n || nb_start_.size() != n + 1) return false;
-  std::vector<uint32_t> movers;
+  const bool par = n >= params_.parallel_min;
   std::vector<char> mv(n, 0);
   const double lim2 = limit * limit;
+  size_t nmov = 0;
+#pragma omp parallel for schedule(static) reduction(+ : nmov) if (par)
   for (size_t i = 0; i < n; ++i)
     if (norm2(x_[i] - x0_[i] - u) > lim2) {
       mv[i] = 1;
-      movers.push_back(static_cast<uint32_t>(i));
+      ++nmov;
     }
-  if (2 * movers.size() > n) return false;  // a rebuild is cheaper
+  if (2 * nmov > n) return false;  // a rebuild is cheaper
+  std::vector<uint32_t> movers;
+  movers.reserve(nmov);
+  for (size_t i = 0; i < n; ++i)
+    if (mv[i]) movers.push_back(static_cast<uint32_t>(i));
   ++relists_;
   relisted_ += static_cast<int64_t>(movers.size());
   for (uint32_t i : movers) x0_[i] = x_[i] - u;
   bin_cells(x0_, list_rmax_);
-  // The movers' pairs (a < b), each once: found from the mover's side.
-  std::vector<std::pair<uint32_t, uint32_t>> add;
-  std::vector<uint32_t> buf;
-  for (uint32_t i : movers) {
-    buf.clear();
-    scan_cells(x0_[i], r_[i], list_rmax_, 0, buf, i);
-    for (uint32_t j : buf) {
-      if (!mv[j])
-        add.emplace_back(std::min(i, j), std::max(i, j));
-      else if (i < j)
-        add.emplace_back(i, j);
+  // The movers' pairs (a < b), each once: found from the mover's side, on
+  // the threads in any order, then bucketed by a and sorted per bucket.
+  const int nthr = omp_get_max_threads();
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> tadd(static_cast<size_t>(nthr));
+  std::vector<uint32_t> afirst(n + 1, 0);
+#pragma omp parallel if (par)
+  {
+    auto& add = tadd[static_cast<size_t>(thread_id())];
+    std::vector<uint32_t> buf;
+#pragma omp for schedule(dynamic, 16)
+    for (size_t m = 0; m < movers.size(); ++m) {
+      const uint32_t i = movers[m];
+      buf.clear();
+      scan_cells(x0_[i], r_[i], list_rmax_, 0, buf, i);
+      for (uint32_t j : buf) {
+        if (!mv[j])
+          add.emplace_back(std::min(i, j), std::max(i, j));
+        else if (i < j)
+          add.emplace_back(i, j);
+      }
     }
   }
-  std::sort(add.begin(), add.end());
+  for (const auto& add : tadd)
+    for (const auto& p : add) ++afirst[p.first + 1];
+  for (size_t i = 0; i < n; ++i) afirst[i + 1] += afirst[i];
+  std::vector<uint32_t> asecond(afirst[n]);
+  {
+    std::vector<uint32_t> fill(afirst.begin(), afirst.end() - 1);
+    for (const auto& add : tadd)
+      for (const auto& p : add) asecond[fill[p.first]++] = p.second;
+  }
   // Merge: a particle's kept pairs (neither end moved) and its found pairs,
   // ascending; a found pair that was listed keeps its history and flag.
-  std::vector<uint32_t> start(n + 1, 0), nj;
-  std::vector<Vec3> nxi;
-  std::vector<uint8_t> ntouch;
-  nj.reserve(nb_j_.size() + add.size());
-  nxi.reserve(nj.capacity());
-  ntouch.reserve(nj.capacity());
-  auto keep = [&](uint32_t k) {
-    nj.push_back(nb_j_[k]);
-    nxi.push_back(nb_xi_[k]);
-    ntouch.push_back(nb_touch_[k]);
-  };
-  size_t q = 0;
+  // Two passes over the particles (lengths, then entries), both parallel.
+  std::vector<uint32_t> start(n + 1, 0);
+#pragma omp parallel for schedule(static) if (par)
   for (size_t i = 0; i < n; ++i) {
+    std::sort(asecond.begin() + afirst[i], asecond.begin() + afirst[i + 1]);
+    uint32_t kept = 0;
+    if (!mv[i])
+      for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) kept += !mv[nb_j_[k]];
+    start[i + 1] = kept + (afirst[i + 1] - afirst[i]);
+  }
+  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  const size_t np = start[n];
+  std::vector<uint32_t> nj(np);
+  std::vector<Vec3> nxi(np);
+  std::vector<uint8_t> ntouch(np);
+#pragma omp parallel for schedule(static) if (par)
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t o = start[i];
     uint32_t k = nb_start_[i];
     const uint32_t ke = nb_start_[i + 1];
     const bool mi = mv[i];
-    for (; q < add.size() && add[q].first == i; ++q) {
-      const uint32_t b = add[q].second;
+    auto keep = [&](uint32_t kk) {
+      nj[o] = nb_j_[kk];
+      nxi[o] = nb_xi_[kk];
+      ntouch[o] = nb_touch_[kk];
+      ++o;
+    };
+    for (uint32_t q = afirst[i]; q < afirst[i + 1]; ++q) {
+      const uint32_t b = asecond[q];
       for (; k < ke && nb_j_[k] < b; ++k)
         if (!mi && !mv[nb_j_[k]]) keep(k);
-      nj.push_back(b);
+      nj[o] = b;
       if (k < ke && nb_j_[k] == b) {
-        nxi.push_back(nb_xi_[k]);
-        ntouch.push_back(nb_touch_[k]);
+        nxi[o] = nb_xi_[k];
+        ntouch[o] = nb_touch_[k];
         ++k;
       } else {
-        nxi.push_back(Vec3{});
-        ntouch.push_back(0);
+        nxi[o] = Vec3{};
+        ntouch[o] = 0;
       }
+      ++o;
     }
     for (; k < ke; ++k)
       if (!mi && !mv[nb_j_[k]]) keep(k);
-    start[i + 1] = static_cast<uint32_t>(nj.size());
   }
   nb_start_ = std::move(start);
   nb_j_ = std::move(nj);
@@ -658,6 +726,10 @@ bool System::relist_movers(const Vec3& u, double limit) {
 void System::refresh_wall_candidates() {
   const size_t n = size();
   ++wall_refreshes_;
+  // The last refresh's candidate counts weigh the threads' shares: a
+  // particle near the hood queries tens of triangles, one in flight none.
+  std::vector<uint32_t> old_start;
+  old_start.swap(wc_start_);
   wc_start_.assign(n + 1, 0);
   wc_tri_.clear();
   wc_wall_.clear();
@@ -668,6 +740,10 @@ void System::refresh_wall_candidates() {
     std::vector<std::vector<uint32_t>> ttri(static_cast<size_t>(nt));
     std::vector<std::vector<uint16_t>> twall(static_cast<size_t>(nt));
     std::vector<std::vector<int8_t>> tshift(static_cast<size_t>(nt));
+    const size_t m = old_start.empty() ? 0 : old_start.size() - 1;
+    auto cum = [&](size_t i) {
+      return static_cast<double>(i) + (m ? 4.0 * old_start[std::min(i, m)] : 0.0);
+    };
 #pragma omp parallel if (n >= params_.parallel_min)
     {
       const int tid = thread_id();
@@ -675,8 +751,8 @@ void System::refresh_wall_candidates() {
       auto& tw = twall[static_cast<size_t>(tid)];
       auto& ts = tshift[static_cast<size_t>(tid)];
       std::vector<uint32_t> tmp;
-#pragma omp for schedule(static)
-      for (size_t i = 0; i < n; ++i) wc_start_[i + 1] = wall_candidates_of(i, tmp, tt, tw, ts);
+      const auto [lo, hi] = thread_range(n, tid, omp_get_num_threads(), cum);
+      for (size_t i = lo; i < hi; ++i) wc_start_[i + 1] = wall_candidates_of(i, tmp, tt, tw, ts);
     }
     for (size_t i = 0; i < n; ++i) wc_start_[i + 1] += wc_start_[i];
     for (int t = 0; t < nt; ++t) {
@@ -742,7 +818,7 @@ struct Candidate {
 };
 }  // namespace
 
-void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals& tot, Vec3& F, Vec3& T) {
+void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, int64_t& contacts, Vec3& F, Vec3& T) {
   const uint32_t b = wc_start_[i], e = wc_start_[i + 1];
   WallSlot* slots = &slots_[i * kMaxWallContacts];
   const int nprev = ns_[i];
@@ -951,7 +1027,7 @@ void System::wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals
       R.ft = q2 == 0 ? ftm : 0.0;
       rec.push_back(R);
     }
-    ++tot.wall_contacts;
+    ++contacts;
   }
   ns_[i] = static_cast<uint8_t>(na);
 }
@@ -965,31 +1041,71 @@ int System::compute_forces(bool kick) {
   const double dt = params_.dt;
   const ContactModel& model = params_.model;
   const double ovl = params_.max_overlap_fraction;
-  int64_t pair_contacts = 0;
+  int64_t pair_contacts = 0, wall_contacts = 0;
   const int nt = omp_get_max_threads();
   if (thread_rec_.size() < static_cast<size_t>(nt)) thread_rec_.resize(static_cast<size_t>(nt));
   for (auto& v : thread_rec_) v.clear();
-  std::vector<StepTotals> ttot(static_cast<size_t>(nt));
   const Vec3 g = params_.gravity;
   if (nb_out_.size() < nb_j_.size()) nb_out_.resize(nb_j_.size());
   if (thread_out_.size() < static_cast<size_t>(nt)) {
     thread_out_.resize(static_cast<size_t>(nt));
     thread_out_k_.resize(static_cast<size_t>(nt));
   }
-  std::vector<size_t> out_base(static_cast<size_t>(nt) + 1, 0);
+  std::vector<size_t>& out_base = out_base_;
+  out_base.assign(static_cast<size_t>(nt) + 1, 0);
   const PairOut* outp = nullptr;
+  if (touch_n_.size() != n) touch_n_.resize(n, 0);
+  // The threads' shares weigh each block of particles by the last step's
+  // touching pairs and wall contacts (a dense sliding layer costs several
+  // times a stream in flight); blocks keep the weighing pass short.
+  constexpr size_t kBlock = 64;
+  const size_t nblk = (n + kBlock - 1) / kBlock;
+  cost1_.resize(nblk + 1);
+  cost2_.resize(nblk + 1);
 #pragma omp parallel if (n >= params_.parallel_min)
   {
     const int tid = thread_id();
-    const bool several = omp_get_num_threads() > 1;
+    const int nth = omp_get_num_threads();
+    const bool several = nth > 1;
     std::vector<PairOut>& my_out = thread_out_[static_cast<size_t>(tid)];
     std::vector<uint32_t>& my_k = thread_out_k_[static_cast<size_t>(tid)];
     my_out.clear();
     my_k.clear();
-#pragma omp for schedule(static) reduction(+ : pair_contacts)
-    for (size_t i = 0; i < n; ++i) {
+    size_t lo1 = 0, hi1 = n, lo2 = 0, hi2 = n;
+    if (several) {
+#pragma omp for schedule(static)
+      for (size_t b = 0; b < nblk; ++b) {
+        const size_t s = b * kBlock, e = std::min(n, s + kBlock);
+        double touch = 0, walls = 0;
+        for (size_t i = s; i < e; ++i) {
+          touch += touch_n_[i];
+          walls += ns_[i];
+        }
+        const double nb = nb_start_[e] - nb_start_[s];
+        cost1_[b + 1] = 2.0 * static_cast<double>(e - s) + nb + 8 * touch;
+        cost2_[b + 1] = 4.0 * static_cast<double>(e - s) + nb + (rev_start_[e] - rev_start_[s]) +
+                        3.0 * (wc_start_[e] - wc_start_[s]) + 2 * touch + 20 * walls;
+      }
+#pragma omp single
+      {
+        cost1_[0] = cost2_[0] = 0;
+        for (size_t b = 0; b < nblk; ++b) {
+          cost1_[b + 1] += cost1_[b];
+          cost2_[b + 1] += cost2_[b];
+        }
+      }
+      const auto r1 = thread_range(nblk, tid, nth, [&](size_t b) { return cost1_[b]; });
+      const auto r2 = thread_range(nblk, tid, nth, [&](size_t b) { return cost2_[b]; });
+      lo1 = std::min(n, r1.first * kBlock);
+      hi1 = std::min(n, r1.second * kBlock);
+      lo2 = std::min(n, r2.first * kBlock);
+      hi2 = std::min(n, r2.second * kBlock);
+    }
+    int64_t my_contacts = 0;
+    for (size_t i = lo1; i < hi1; ++i) {
       const Vec3 xi = x_[i];
       const double ri = r_[i];
+      uint32_t touching = 0;
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
         const uint32_t j = nb_j_[k];
         const Vec3 d = min_image(xi - x_[j]);
@@ -1002,7 +1118,7 @@ int System::compute_forces(bool kick) {
           }
           continue;
         }
-        ++pair_contacts;
+        ++touching;
         nb_touch_[k] = 1;
         const double dist = std::sqrt(d2);
         const Vec3 nrm = d / dist;
@@ -1026,9 +1142,14 @@ int System::compute_forces(bool kick) {
         my_out.push_back({cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque});
         if (several) my_k.push_back(k);
       }
+      touch_n_[i] = static_cast<uint16_t>(std::min<uint32_t>(touching, 0xffff));
+      my_contacts += touching;
     }
+#pragma omp atomic
+    pair_contacts += my_contacts;
     // Several threads: pack their slots into one array, in thread order.
     if (several) {
+#pragma omp barrier
 #pragma omp single
       {
         for (int t = 0; t < nt; ++t) out_base[t + 1] = out_base[t] + thread_out_[static_cast<size_t>(t)].size();
@@ -1043,9 +1164,9 @@ int System::compute_forces(bool kick) {
       outp = my_out.data();
     }
     std::vector<WearRecord>& rec = thread_rec_[static_cast<size_t>(tid)];
-    StepTotals& tt = ttot[static_cast<size_t>(tid)];
-#pragma omp for schedule(static) reduction(max : bad)
-    for (size_t i = 0; i < n; ++i) {
+    int64_t my_walls = 0;
+    int my_bad = 0;
+    for (size_t i = lo2; i < hi2; ++i) {
       Vec3 F = g * m_[i] + bf_[i];
       Vec3 T;
       for (uint32_t k = nb_start_[i]; k < nb_start_[i + 1]; ++k) {
@@ -1061,7 +1182,7 @@ int System::compute_forces(bool kick) {
         F -= o.f;
         T += o.tj;
       }
-      if (wc_start_[i] != wc_start_[i + 1]) wall_contacts_of(i, rec, tt, F, T);
+      if (wc_start_[i] != wc_start_[i + 1]) wall_contacts_of(i, rec, my_walls, F, T);
       else ns_[i] = 0;
       f_[i] = F;
       t_[i] = inv_i_[i] > 0 ? T : Vec3{};
@@ -1077,18 +1198,25 @@ int System::compute_forces(bool kick) {
         const double v2 = norm2(v);
         if (!(v2 <= vmax2)) {
           flag_[i] = std::isfinite(v2) && finite(F) ? 3 : 1;
-          bad = 1;
+          my_bad = 1;
         } else if (flag_[i]) {
-          bad = 1;
+          my_bad = 1;
         }
       } else if (flag_[i]) {
-        bad = 1;
+        my_bad = 1;
       }
+    }
+#pragma omp atomic
+    wall_contacts += my_walls;
+    if (my_bad) {
+#pragma omp atomic write
+      bad = 1;
     }
   }
   // Book wear in particle order (thread chunks are contiguous and ordered).
   totals_ = StepTotals{};
   totals_.pair_contacts = pair_contacts;
+  totals_.wall_contacts = wall_contacts;
   for (int t = 0; t < nt; ++t) {
     for (const WearRecord& R : thread_rec_[static_cast<size_t>(t)]) {
       TriangleWear& W = walls_[R.wall].wear;
@@ -1101,7 +1229,6 @@ int System::compute_forces(bool kick) {
       totals_.fn += R.fn;
       totals_.ft += R.ft;
     }
-    totals_.wall_contacts += ttot[static_cast<size_t>(t)].wall_contacts;
   }
   return bad;
 }
@@ -1370,7 +1497,7 @@ void System::load(std::istream& in) {
 size_t System::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return b(x_) + b(v_) + b(w_) + b(f_) + b(t_) + b(x0_) + b(xw0_) + b(bf_) + b(r_) + b(m_) + b(inv_m_) + b(inv_i_) +
-         b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
+         b(mat_) + b(id_) + b(flags_) + b(slots_) + b(ns_) + b(touch_n_) + b(nb_start_) + b(nb_j_) + b(rev_start_) +
          b(rev_k_) + b(nb_xi_) + b(nb_out_) + b(out_) + b(nb_touch_) + b(wc_start_) + b(wc_tri_) +
          b(wc_wall_) + b(cell_start_) + b(cell_items_) + b(cell_of_) + b(packed_) + b(flag_);
 }

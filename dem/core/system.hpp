@@ -221,7 +221,9 @@ class System {
   /// kick.  Returns nonzero when a particle was flagged (blow-up).
   int compute_forces(bool kick);
   void check_blowup();
-  void wall_contacts_of(size_t i, std::vector<WearRecord>& rec, StepTotals& tot, Vec3& F, Vec3& T);
+  /// Adds particle i's wall contacts to F, T, its wear records to `rec` and
+  /// their number to `contacts`.
+  void wall_contacts_of(size_t i, std::vector<WearRecord>& rec, int64_t& contacts, Vec3& F, Vec3& T);
   Vec3 min_image(Vec3 d) const;
 
   MaterialTable mats_;
@@ -274,9 +276,15 @@ class System {
     Vec3 f, ti, tj;  ///< force on i; torques on i and on j
   };
   std::vector<uint32_t> nb_out_;
+  /// Touching pairs of each particle at the last step and the blocks'
+  /// cost prefixes built from them: a balance hint for the threads' shares
+  /// only (stale after a re-sort until the next step; never changes a result).
+  std::vector<uint16_t> touch_n_;
+  std::vector<double> cost1_, cost2_;
   std::vector<PairOut> out_;                          ///< all threads' slots (several threads)
   std::vector<std::vector<PairOut>> thread_out_;      ///< each thread's slots
   std::vector<std::vector<uint32_t>> thread_out_k_;   ///< the entries they belong to
+  std::vector<size_t> out_base_;                     ///< each thread's first slot in out_
   // wall candidate list (CSR)
   std::vector<uint32_t> wc_start_, wc_tri_;
   std::vector<uint16_t> wc_wall_;

@@ -1,5 +1,7 @@
 // Inserting particles (a factory) must not reset the tangential springs of
 // existing pair contacts.
+#include <omp.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,7 +104,8 @@ struct FedStream {
   System sys;
   int64_t inserted = 0, removed = 0, contacts = 0;  // contacts: pair contacts summed over the batches
 };
-FedStream fed_stream(bool rebuild_each_time, double relist_above = SimParams{}.relist_above) {
+FedStream fed_stream(bool rebuild_each_time, double relist_above = SimParams{}.relist_above,
+                     size_t parallel_min = SimParams{}.parallel_min) {
   MaterialTable t;
   const int ore = t.add({"ore", 4850, 65e9 * 0.01, 0.24});
   const int steel = t.add({"steel", 7800, 78e9 * 0.01, 0.3, 1e-12, 1.3e7, 2.8e7});
@@ -117,6 +120,7 @@ FedStream fed_stream(bool rebuild_each_time, double relist_above = SimParams{}.r
   sp.periodic_hi = 0.01;
   sp.reorder_every = 1000;
   sp.relist_above = relist_above;
+  sp.parallel_min = parallel_min;
   FedStream f{System(t, sp)};
   System& s = f.sys;
   // A 30 degree incline: the ore slides down it (tan 30 > mu 0.5).
@@ -223,4 +227,30 @@ TEST(History, RelistingTheMoversChangesNothing) {
     }
   EXPECT_EQ(part.sys.walls()[0].wear.archard_m3, full.sys.walls()[0].wear.archard_m3);
   EXPECT_EQ(part.sys.walls()[0].wear.cutting_j, full.sys.walls()[0].wear.cutting_j);
+}
+
+// The same on two threads with the parallel paths on from 16 particles:
+// the movers are found, bucketed and merged on both threads, the reverse
+// index and the wall candidates built in shares weighed by cost, and the
+// forces summed in cost-weighed shares.  The state must still be the
+// one-thread full rebuilds' to the last bit.
+TEST(History, RelistingOnTwoThreadsChangesNothing) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const FedStream full = fed_stream(false, 0.0);
+  omp_set_num_threads(2);
+  const FedStream part = fed_stream(false, 0.75, 16);
+  omp_set_num_threads(saved);
+  EXPECT_GT(part.sys.relist_count(), 20);
+  EXPECT_GT(part.contacts, 1000);
+  ASSERT_EQ(part.sys.size(), full.sys.size());
+  for (size_t i = 0; i < part.sys.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(part.sys.position(i)[k], full.sys.position(i)[k]) << i << "," << k;  // bitwise
+      ASSERT_EQ(part.sys.velocity(i)[k], full.sys.velocity(i)[k]) << i << "," << k;
+      ASSERT_EQ(part.sys.omega(i)[k], full.sys.omega(i)[k]) << i << "," << k;
+    }
+  EXPECT_EQ(part.sys.walls()[0].wear.archard_m3, full.sys.walls()[0].wear.archard_m3);
+  EXPECT_EQ(part.sys.walls()[0].wear.cutting_j, full.sys.walls()[0].wear.cutting_j);
+  EXPECT_EQ(part.sys.last_totals().fn, full.sys.last_totals().fn);
 }
