@@ -177,6 +177,18 @@ FedStream fed_stream(bool rebuild_each_time, double relist_above = SimParams{}.r
   }
   return f;
 }
+// Positions, velocities, spins and the wall's wear equal to the last bit.
+void expect_same_state(const System& a, const System& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(a.position(i)[k], b.position(i)[k]) << i << "," << k;  // bitwise
+      ASSERT_EQ(a.velocity(i)[k], b.velocity(i)[k]) << i << "," << k;
+      ASSERT_EQ(a.omega(i)[k], b.omega(i)[k]) << i << "," << k;
+    }
+  EXPECT_EQ(a.walls()[0].wear.archard_m3, b.walls()[0].wear.archard_m3);
+  EXPECT_EQ(a.walls()[0].wear.cutting_j, b.walls()[0].wear.cutting_j);
+}
 }  // namespace
 
 TEST(History, FeedingAndDrainingWithoutRebuildsChangesNothing) {
@@ -188,18 +200,10 @@ TEST(History, FeedingAndDrainingWithoutRebuildsChangesNothing) {
   EXPECT_GT(a.sys.list_insert_count(), 100);
   EXPECT_LT(a.sys.rebuild_count(), b.sys.rebuild_count())
       << a.sys.rebuild_count() << " vs " << b.sys.rebuild_count() << " rebuilds";
-  ASSERT_EQ(a.sys.size(), b.sys.size());
   double wear = 0;
   for (double w : a.sys.walls()[0].wear.archard_m3) wear += w;
   EXPECT_GT(wear, 0.0);
-  for (size_t i = 0; i < a.sys.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_EQ(a.sys.position(i)[k], b.sys.position(i)[k]) << i << "," << k;  // bitwise
-      ASSERT_EQ(a.sys.velocity(i)[k], b.sys.velocity(i)[k]) << i << "," << k;
-      ASSERT_EQ(a.sys.omega(i)[k], b.sys.omega(i)[k]) << i << "," << k;
-    }
-  EXPECT_EQ(a.sys.walls()[0].wear.archard_m3, b.sys.walls()[0].wear.archard_m3);
-  EXPECT_EQ(a.sys.walls()[0].wear.cutting_j, b.sys.walls()[0].wear.cutting_j);
+  expect_same_state(a.sys, b.sys);
 }
 
 // When the list's bound trips, only the particles that moved more than
@@ -218,15 +222,7 @@ TEST(History, RelistingTheMoversChangesNothing) {
   EXPECT_LT(part.sys.rebuild_count(), full.sys.rebuild_count())
       << part.sys.rebuild_count() << " vs " << full.sys.rebuild_count() << " rebuilds";
   EXPECT_GT(part.contacts, 1000);
-  ASSERT_EQ(part.sys.size(), full.sys.size());
-  for (size_t i = 0; i < part.sys.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_EQ(part.sys.position(i)[k], full.sys.position(i)[k]) << i << "," << k;  // bitwise
-      ASSERT_EQ(part.sys.velocity(i)[k], full.sys.velocity(i)[k]) << i << "," << k;
-      ASSERT_EQ(part.sys.omega(i)[k], full.sys.omega(i)[k]) << i << "," << k;
-    }
-  EXPECT_EQ(part.sys.walls()[0].wear.archard_m3, full.sys.walls()[0].wear.archard_m3);
-  EXPECT_EQ(part.sys.walls()[0].wear.cutting_j, full.sys.walls()[0].wear.cutting_j);
+  expect_same_state(part.sys, full.sys);
 }
 
 // The same on two threads with the parallel paths on from 16 particles:
@@ -243,14 +239,6 @@ TEST(History, RelistingOnTwoThreadsChangesNothing) {
   omp_set_num_threads(saved);
   EXPECT_GT(part.sys.relist_count(), 20);
   EXPECT_GT(part.contacts, 1000);
-  ASSERT_EQ(part.sys.size(), full.sys.size());
-  for (size_t i = 0; i < part.sys.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_EQ(part.sys.position(i)[k], full.sys.position(i)[k]) << i << "," << k;  // bitwise
-      ASSERT_EQ(part.sys.velocity(i)[k], full.sys.velocity(i)[k]) << i << "," << k;
-      ASSERT_EQ(part.sys.omega(i)[k], full.sys.omega(i)[k]) << i << "," << k;
-    }
-  EXPECT_EQ(part.sys.walls()[0].wear.archard_m3, full.sys.walls()[0].wear.archard_m3);
-  EXPECT_EQ(part.sys.walls()[0].wear.cutting_j, full.sys.walls()[0].wear.cutting_j);
+  expect_same_state(part.sys, full.sys);
   EXPECT_EQ(part.sys.last_totals().fn, full.sys.last_totals().fn);
 }
