@@ -226,9 +226,8 @@ TEST(History, RelistingTheMoversChangesNothing) {
 }
 
 // The same on two threads with the parallel paths on from 16 particles:
-// the movers are found, bucketed and merged on both threads, the reverse
-// index and the wall candidates built in shares weighed by cost, and the
-// forces summed in cost-weighed shares.  The state must still be the
+// the movers are found and merged on both threads, the wall candidates
+// built and the forces summed in shares weighed by cost.  The state must still be the
 // one-thread full rebuilds' to the last bit.
 TEST(History, RelistingOnTwoThreadsChangesNothing) {
   const int saved = omp_get_max_threads();
