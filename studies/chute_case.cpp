@@ -37,6 +37,15 @@ Scenario scenario_from_string(const std::string& key, const std::string& v) {
   if (v == "s4" || v == "s4_impact" || v == "impact") return Scenario::s4_impact;
   throw bad_value(key, "'" + v + "'", "one of s3 (loading chute, abrasive), s4 (impact chute, erosive)");
 }
+std::string to_string(Inlet i) { return i == Inlet::on_bottom ? "on_bottom" : "ballistic"; }
+Inlet inlet_from_string(const std::string& key, const std::string& v) {
+  if (v == "ballistic") return Inlet::ballistic;
+  if (v == "on_bottom") return Inlet::on_bottom;
+  throw bad_value(key, "'" + v + "'",
+                  "one of ballistic (the box upstream on the stream's flight path, the thesis's factory), "
+                  "on_bottom (the box on the bottom ending at first contact, particles along its tangent: "
+                  "Roberts' entry)");
+}
 Fidelity fidelity_from_string(const std::string& key, const std::string& v) {
   if (v == "full") return Fidelity::full;
   if (v == "slice") return Fidelity::slice;
@@ -529,23 +538,51 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   const design::Frame fh = surf.centreline(s_hit);
   const Vec3 p_hit = v3(fh.point), n_hit = v3(fh.n);
   const Vec3 v_in = Vec3{op.inlet_vx_m_s, 0, op.inlet_vz_m_s};
-  const Vec3 along = dem::normalized(v_in);
-  // Box centre: upstream of the contact point along the stream, far enough
-  // that the box clears the wall (distance along the stream to the wall
-  // from any point of the box >= 2 rmax).
-  const double vn = std::abs(dem::dot(along, n_hit));
-  const double half_depth = 0.5 * op.factory_depth_m;
-  const double tan_term = std::sqrt(std::max(0.0, 1 - vn * vn)) / std::max(vn, 1e-3);
-  const double clear = 2 * rmax + half_depth * tan_term + 0.5 * op.factory_height_m;
-  // The thesis's inlet velocity is the stream's velocity where it reaches
-  // the chute (S3: the 1.45 m drop from the belt), so the box sits on the
-  // ballistic path that arrives at the contact point with it: a time tau =
-  // clear / |v_in| upstream, the particles start with v_in - g tau.
-  const double tau = clear / dem::norm(v_in);
-  const Vec3 u0 = v_in - sp.gravity * tau;
-  const Vec3 box_centre = p_hit + n_hit * rmax - v_in * tau + sp.gravity * (0.5 * tau * tau);
-  const Vec3 box_along = dem::normalized(u0);
-  const Vec3 across = dem::normalized(dem::cross(box_along, Vec3{0, 1, 0}));
+  Vec3 box_centre, box_along, across, u0;
+  if (op.inlet == Inlet::ballistic) {
+    const Vec3 along = dem::normalized(v_in);
+    // Box centre: upstream of the contact point along the stream, far enough
+    // that the box clears the wall (distance along the stream to the wall
+    // from any point of the box >= 2 rmax).
+    const double vn = std::abs(dem::dot(along, n_hit));
+    const double half_depth = 0.5 * op.factory_depth_m;
+    const double tan_term = std::sqrt(std::max(0.0, 1 - vn * vn)) / std::max(vn, 1e-3);
+    const double clear = 2 * rmax + half_depth * tan_term + 0.5 * op.factory_height_m;
+    // The thesis's inlet velocity is the stream's velocity where it reaches
+    // the chute (S3: the 1.45 m drop from the belt), so the box sits on the
+    // ballistic path that arrives at the contact point with it: a time tau =
+    // clear / |v_in| upstream, the particles start with v_in - g tau.
+    const double tau = clear / dem::norm(v_in);
+    u0 = v_in - sp.gravity * tau;
+    box_centre = p_hit + n_hit * rmax - v_in * tau + sp.gravity * (0.5 * tau * tau);
+    box_along = dem::normalized(u0);
+    across = dem::normalized(dem::cross(box_along, Vec3{0, 1, 0}));
+  } else {
+    // On the bottom: the box's length along the bottom ends at first
+    // contact, its depth stands off the bottom; it is straight, so it is
+    // lifted by the most the wall mesh (texture included) rises above its
+    // centre's tangent plane under it (on a smooth arc the sagitta, L^2/8R)
+    // plus a tenth of the smallest radius.
+    const double s_c = s_hit - 0.5 * op.factory_height_m;
+    if (s_c - 0.5 * op.factory_height_m < surf.s_min())
+      throw bad_value("operating.factory_height_mm", op.factory_height_m * 1e3,
+                      fmt::format("with inlet = on_bottom the box must lie on the bottom above first contact: "
+                                  "{:.0f} mm of bottom there",
+                                  (s_hit - surf.s_min()) * 1e3));
+    const design::Frame fc = surf.centreline(s_c);
+    box_along = v3(fc.t);
+    across = v3(fc.n);
+    double lift = 0;
+    for (const auto& v : res.mesh.vertices) {
+      const Vec3 d = Vec3{v[0], v[1], v[2]} - v3(fc.point);
+      if (std::abs(dem::dot(d, box_along)) <= 0.5 * op.factory_height_m + rmax && std::abs(d[1]) <= 0.5 * width &&
+          std::abs(dem::dot(d, across)) < 0.05)
+        lift = std::max(lift, dem::dot(d, across));
+    }
+    const double rmin = *std::min_element(op.radii_m.begin(), op.radii_m.end());
+    box_centre = v3(fc.point) + across * (lift + 0.1 * rmin + 0.5 * op.factory_depth_m);
+    u0 = box_along * dem::norm(v_in);
+  }
   Feeder feeder(op, box_centre, box_along, across, u0, width, res.feed_rate_kg_s, seed ^ 0x9e3779b97f4a7c15ULL);
 
   // Stream-speed probes at the start and end of the curved-sliding zone

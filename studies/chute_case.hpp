@@ -46,10 +46,24 @@ namespace bionicwear::studies {
 
 enum class Scenario { s3_loading, s4_impact };
 enum class Fidelity { full, slice, fast };
+/// Where the factory box sits and how its particles start.
+enum class Inlet {
+  /// Upstream of first contact on the ballistic path that reaches it with
+  /// the inlet velocity (the thesis's factory; the stream meets the bottom
+  /// at the angle between the two).
+  ballistic,
+  /// On the bottom, ending at first contact: the particles start along the
+  /// bottom's tangent at the inlet speed |v| — Roberts' entry condition (v0
+  /// at theta0, no impact), which no falling stream can meet on a concave
+  /// arc (docs/studies.md "Roberts' entry").
+  on_bottom,
+};
 std::string to_string(Scenario s);
 std::string to_string(Fidelity f);
+std::string to_string(Inlet i);
 Scenario scenario_from_string(const std::string& key, const std::string& v);
 Fidelity fidelity_from_string(const std::string& key, const std::string& v);
+Inlet inlet_from_string(const std::string& key, const std::string& v);
 
 /// Operating point and materials (thesis Tables 6.8, 7.1; SPEC §3).
 struct OperatingPoint {
@@ -60,6 +74,7 @@ struct OperatingPoint {
   double first_contact_deg = 28.36;         ///< S3: tangent angle from vertical; S4: hood tangent below horizontal
   double factory_height_m = 0.1;            ///< factory box extent along the stream
   double factory_depth_m = 0.04;            ///< factory box extent across the stream (in the x-z plane)
+  Inlet inlet = Inlet::ballistic;           ///< where the box sits (on_bottom: along the bottom, depth off it)
   // particles (iron ore, Sishen)
   std::vector<double> radii_m{0.0015, 0.0025, 0.004};
   std::vector<double> mass_fractions{0.25, 0.35, 0.40};

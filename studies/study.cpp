@@ -225,6 +225,10 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   op.first_contact_deg = ok.number("first_contact_deg", op.first_contact_deg);
   op.factory_height_m = ok.number("factory_height_mm", op.factory_height_m * 1e3) * 1e-3;
   op.factory_depth_m = ok.number("factory_depth_mm", op.factory_depth_m * 1e3) * 1e-3;
+  op.inlet = inlet_from_string("operating.inlet", ok.string("inlet", to_string(op.inlet)));
+  if (op.inlet == Inlet::on_bottom && s.scenario != Scenario::s3_loading)
+    throw bad_value("operating.inlet", "'on_bottom'",
+                    "is for S3 (Roberts' entry on the loading chute's arc); the S4 stream's impact is the case");
   auto radii = ok.numbers("radii_mm", {1.5, 2.5, 4.0});
   op.radii_m.clear();
   for (double r : radii) {
@@ -298,6 +302,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
                   {"first_contact_deg", op.first_contact_deg},
                   {"factory_height_m", op.factory_height_m},
                   {"factory_depth_m", op.factory_depth_m},
+                  {"inlet", to_string(op.inlet)},
                   {"radii_m", op.radii_m},
                   {"mass_fractions", op.mass_fractions},
                   {"ore", {op.ore_density, op.ore_shear_pa, op.ore_poisson}},
@@ -960,10 +965,13 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
         rj["roberts_dem_entry_m3_s"] = ro.wear_rate_m3_s;
         rj["deviation_dem_entry_percent"] = jnum(100 * (z2 / ro.wear_rate_m3_s - 1));
         rj["roberts_speed_out_m_s"] = ro.speed_end_m_s;
-        report += fmt::format(" The DEM stream enters zone 2 at {:.2f} m/s (Roberts' inputs give {:.2f} m/s, "
-                              "the impact takes the difference); Roberts from that entry speed with μ = {}: "
+        report += fmt::format(" The DEM stream enters zone 2 at {:.2f} m/s (Roberts' inputs give {:.2f} m/s{}); "
+                              "Roberts from that entry speed with μ = {}: "
                               "{:.3g} m³/s ({:+.1f} %), exit speed {:.2f} m/s (DEM {:.2f} m/s).",
-                              sums[0].speed_in.mean, rt.speed_start_m_s, s.op.mu_pw, ro.wear_rate_m3_s,
+                              sums[0].speed_in.mean, rt.speed_start_m_s,
+                              s.op.inlet == Inlet::ballistic ? ", the impact takes the difference"
+                                                             : "; the stream starts on the bottom, inlet = on_bottom",
+                              s.op.mu_pw, ro.wear_rate_m3_s,
                               100 * (z2 / ro.wear_rate_m3_s - 1), ro.speed_end_m_s, sums[0].speed_out.mean);
       }
       report += "\n";

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "dem/wear/analytic/chute_flow.hpp"
 #include "design/design.hpp"
 #include "design/util/error.hpp"
 #include "design/util/metadata.hpp"
@@ -215,6 +216,12 @@ TEST(StudyFile, BadInputNamesKeyValueAndRule) {
   EXPECT_NE(error_of("[study]\nsmooth = \"designs/loading_smooth.toml\"\n").find("study.designs"), std::string::npos);
   EXPECT_NE(error_of(std::string(kHead) + "kind = \"validation\"\n").find("study.fidelities"), std::string::npos);
   EXPECT_NE(error_of(std::string(kHead) + "[weather]\nrain = 1\n").find("weather"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kHead) + "[operating]\ninlet = \"sideways\"\n").find("operating.inlet = 'sideways'"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nscenario = \"s4\"\nsmooth = \"designs/impact_smooth.toml\"\ndesigns = "
+                     "[\"designs/erosive_g2.toml\"]\n[operating]\ninlet = \"on_bottom\"\n")
+                .find("is for S3"),
+            std::string::npos);
 }
 
 TEST(StudyFile, FidelityLadderSlicesHoldWholePeriods) {
@@ -280,6 +287,37 @@ TEST(ChuteCase, ShortS3SliceFeedsAtRateAndWearsTheImpactZone) {
   const ChuteCaseResult back = ChuteCaseResult::from_json(r.to_json());
   EXPECT_EQ(back.work.pair_contacts, r.work.pair_contacts);
   EXPECT_EQ(back.work.wall_candidates, r.work.wall_candidates);
+}
+
+TEST(ChuteCase, OnBottomInletEntersZone2AtRobertsSpeed) {
+  // Roberts' chute flow (Eq. 6.1-6.3) takes the stream on the bottom at
+  // theta0 = 28.36 deg with v0 = 5.34 m/s (the thesis's inputs, the
+  // library's defaults); the thesis's factory drops it onto the arc at 26
+  // deg incidence instead, and the impact takes a quarter of its speed
+  // (3.91 m/s at zone 2 in s3_base; that stream reaches zone 2 after this
+  // window).  With inlet = on_bottom the stream reaches zone 2 (35.34 deg)
+  // at Roberts' speed there, 5.30 m/s.
+  const design::DesignParams p = design::load_design_params(kStudies / "designs" / "loading_smooth.toml");
+  const FidelitySettings f = short_s3(0.05, 0.10);
+  OperatingPoint op = s3_operating_point();
+  op.inlet = Inlet::on_bottom;
+  op.inlet_vx_m_s = 0;
+  op.inlet_vz_m_s = -5.34;  // on the bottom only the speed counts
+  op.factory_height_m = 0.05;
+  op.factory_depth_m = 0.025;
+  const ChuteCaseResult slide = run_chute_case(p, op, f, 3);
+  const analytic::ChuteFlowResult rt = analytic::roberts_chute_wear(analytic::ChuteFlowInputs{});
+  EXPECT_NEAR(slide.curved_speed_in_m_s, rt.speed_start_m_s, 0.03 * rt.speed_start_m_s);
+  EXPECT_EQ(slide.feed_shortfalls, 0);
+  EXPECT_NEAR(slide.feed_rate_kg_s, op.feed_kg_s * 0.030 / 0.2, 0.02 * op.feed_kg_s * 0.030 / 0.2);
+  // The box must lie on the bottom above first contact (0.29 m of arc).
+  op.factory_height_m = 0.4;
+  try {
+    run_chute_case(p, op, f, 3);
+    ADD_FAILURE() << "a box longer than the bottom above first contact ran";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("operating.factory_height_mm = 400"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
