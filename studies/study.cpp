@@ -800,6 +800,23 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                         s.scenario == Scenario::s3_loading ? "S3 loading chute (abrasive)" : "S4 impact chute (erosive)",
                         s.resolved["kind"].get<std::string>(), fmt::join(s.seeds, ", "), version_string());
   report += "Metric: " + summary["metric"].get<std::string>() + ".\n\n";
+  {
+    const std::string contact =
+        fmt::format("first contact, where the {}'s tangent is {:.2f}° {}",
+                    s.scenario == Scenario::s3_loading ? "bottom" : "hood", s.op.first_contact_deg,
+                    s.scenario == Scenario::s3_loading ? "from vertical" : "below horizontal");
+    if (s.op.inlet == Inlet::ballistic)
+      report += fmt::format("Feed: {:g} kg/s (full width) from a factory box {:g} × {:g} mm upstream of {}, the stream "
+                            "reaching it at ({:.3g}, {:.3g}) m/s.\n\n",
+                            s.op.feed_kg_s, s.op.factory_height_m * 1e3, s.op.factory_depth_m * 1e3, contact,
+                            s.op.inlet_vx_m_s, s.op.inlet_vz_m_s);
+    else
+      report += fmt::format("Feed: {:g} kg/s (full width) from a factory box on the bottom, {:g} mm along it ending at "
+                            "{}, and {:g} mm off it; the particles start along the bottom at {:.3g} m/s "
+                            "(`inlet = \"on_bottom\"`: Roberts' entry, no impact).\n\n",
+                            s.op.feed_kg_s, s.op.factory_height_m * 1e3, contact, s.op.factory_depth_m * 1e3,
+                            std::hypot(s.op.inlet_vx_m_s, s.op.inlet_vz_m_s));
+  }
 
   for (Fidelity level : levels) {
     std::vector<DesignSummary> sums;

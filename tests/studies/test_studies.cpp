@@ -602,6 +602,12 @@ TEST(Study, S4ReportStatesTheStreamAttachmentMargin) {
   EXPECT_NEAR(im["normal_N"].get<double>(), 37.0, 0.3);
   EXPECT_NEAR(im["tangential_N"].get<double>(), 17.0, 0.2);
   EXPECT_NE(st.report.find("Stream on the hood"), std::string::npos);
+  // The report says where the feed comes from.
+  EXPECT_NE(st.report.find("Feed: 27.78 kg/s (full width) from a factory box 100 × 45 mm upstream of first contact, "
+                           "where the hood's tangent is 24.59° below horizontal, the stream reaching it at (6.04, "
+                           "-1.72) m/s."),
+            std::string::npos)
+      << st.report.substr(0, 600);
 }
 
 TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
