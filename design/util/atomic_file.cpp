@@ -7,6 +7,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "design/util/error.hpp"
+#include "design/util/output_dir.hpp"
+
 namespace bionicwear {
 namespace {
 
@@ -23,7 +26,10 @@ void fsync_path(const std::filesystem::path& p) {
 }
 
 void make_parent(const std::filesystem::path& path) {
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  if (!path.has_parent_path()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  if (ec) throw InputError("cannot create the folder " + path.parent_path().string() + " for " + path.string() + ": " + ec.message());
 }
 
 }  // namespace
@@ -35,9 +41,10 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 }
 
 AtomicFile::AtomicFile(std::filesystem::path path, bool binary) : path_(std::move(path)), tmp_(temp_name(path_)) {
+  require_writable_target(path_);
   make_parent(path_);
   out_.open(tmp_, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot open " + tmp_.string() + " for writing: " + std::strerror(errno));
+  if (!out_) throw InputError("cannot open " + tmp_.string() + " for writing: " + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {
@@ -50,7 +57,7 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::commit() {
   out_.flush();
-  if (!out_) throw std::runtime_error("write to " + tmp_.string() + " failed");
+  if (!out_) throw std::runtime_error("write to " + tmp_.string() + " failed: " + std::strerror(errno));
   out_.close();
   fsync_path(tmp_);
   std::error_code ec;
@@ -61,9 +68,10 @@ void AtomicFile::commit() {
 }
 
 void append_line_durable(const std::filesystem::path& path, std::string_view line) {
+  require_writable_target(path);
   make_parent(path);
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw std::runtime_error("cannot open " + path.string() + " for append: " + std::strerror(errno));
+  if (fd < 0) throw InputError("cannot open " + path.string() + " for append: " + std::strerror(errno));
   std::string buf(line);
   buf.push_back('\n');
   const char* p = buf.data();
