@@ -198,10 +198,16 @@ DesignParams design_from_toml_text(std::string_view text, const std::string& sou
     const auto& b = e.source().begin;
     throw InputError(fmt::format("{}:{}:{}: TOML error: {}", source, b.line, b.column, e.description()));
   }
+  if (t.empty())
+    throw InputError(fmt::format("{}: the design file is empty (rule: a design names at least its [chute]; see "
+                                 "studies/designs/)",
+                                 source));
   return design_from_toml(t, source);
 }
 
 DesignParams load_design_params(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path))
+    throw InputError(fmt::format("{}: is a folder, not a design file", path.string()));
   std::ifstream f(path);
   if (!f) throw InputError(fmt::format("{}: cannot open design file", path.string()));
   std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -19,6 +19,8 @@ using design::Bump;
 using design::Design;
 using design::Zone;
 constexpr double kPi = std::numbers::pi;
+/// The most triangles one mesh may have (~3 GB in the triangulation).
+constexpr double kMaxTriangles = 1e7;
 
 /// Triangulation of the (s, w) plane with a height per vertex.
 struct ParamMesh {
@@ -55,6 +57,28 @@ class Builder {
       W0_ = sides_ ? -S_.w_max() : -hb_;
       W1_ = sides_ ? S_.w_max() : hb_;
     }
+    const double est = estimated_triangles();
+    if (!(est <= kMaxTriangles))
+      throw InputError(fmt::format("max_edge = {:g} mm, chord_error = {:g} mm: the mesh would have about {:.3g} "
+                                   "triangles (rule: at most {:.0e}; coarsen max_edge / chord_error or mesh a slice)",
+                                   dg_ * 1e3, eps_ * 1e3, est, kMaxTriangles));
+  }
+
+  /// Triangles the mesh will have, estimated from the parameter-plane area
+  /// and every bump's rings before anything is allocated (within ~2x).
+  double estimated_triangles() const {
+    double n = 2.31 * (S1_ - S0_) * (W1_ - W0_) / (dg_ * dg_);
+    for (const auto& b : T_.bumps()) {
+      double s0, s1, w0, w1;
+      b.bounds(s0, s1, w0, w1);
+      if (s1 <= S0_ || s0 >= S1_) continue;
+      const double K = coarse_ ? 1.0 : std::max(1.0, 0.5 * kPi / std::sqrt(8 * eps_ / std::max({b.a, b.b, b.c})));
+      double N = coarse_ ? 4.0 : std::max(8.0, 2 * kPi / std::sqrt(8 * eps_ / std::max(b.a, b.b)));
+      N = std::max(N, 2 * kPi * std::sqrt(0.5 * (b.a * b.a + b.b * b.b)) / (0.9 * dg_));
+      if (b.shape == Bump::Shape::ridge) N = std::max(N, 4 * b.b / dg_);
+      n += 2 * K * N;
+    }
+    return n;
   }
 
   ParamMesh run() {

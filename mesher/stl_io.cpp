@@ -91,6 +91,7 @@ std::vector<std::string> parse_zone_names(const std::string& header) {
   if (pos != 0) return names;
   std::string rest = header.substr(std::strlen(kZoneTag));
   rest = rest.substr(0, rest.find('\0'));
+  rest = rest.substr(0, rest.find(';'));
   std::stringstream ss(rest);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -181,24 +182,43 @@ WallMesh read_ascii(const std::string& data, const std::filesystem::path& path, 
 
 }  // namespace
 
+namespace {
+/// True when the header (binary: its 80 bytes; ASCII: the solid line)
+/// says the coordinates are millimetres.
+bool header_says_mm(const std::string& data, bool binary) {
+  const std::string head = binary ? data.substr(0, 80) : data.substr(0, data.find('\n'));
+  return head.find("units=mm") != std::string::npos;
+}
+
+WallMesh to_metres(WallMesh m, bool mm) {
+  if (mm)
+    for (auto& v : m.vertices)
+      for (double& c : v) c *= 1e-3;
+  return m;
+}
+}  // namespace
+
 WallMesh read_stl(const std::filesystem::path& path, const StlReadOptions& options) {
+  if (std::filesystem::is_directory(path)) throw InputError(fmt::format("{}: is a folder, not an STL file", path.string()));
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(fmt::format("{}: cannot open STL file", path.string()));
   std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (data.size() >= 84) {
     std::uint32_t n;
     std::memcpy(&n, data.data() + 80, 4);
-    if (data.size() == 84 + 50ull * n) return read_binary(data, path, options);
+    if (data.size() == 84 + 50ull * n) return to_metres(read_binary(data, path, options), header_says_mm(data, true));
   }
   auto first = data.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && data.compare(first, 5, "solid") == 0)
-    return read_ascii(data.substr(first), path, options);
+    return to_metres(read_ascii(data.substr(first), path, options), header_says_mm(data.substr(first), false));
   throw InputError(fmt::format(
       "{}: broken STL: {} bytes is neither a binary STL (84 + 50·N bytes) nor an ASCII STL (starts with 'solid')",
       path.string(), data.size()));
 }
 
-void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool binary) {
+void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool binary, LengthUnit unit) {
+  const double k = metres_to(unit);
+  const std::string units = unit == LengthUnit::mm ? "units=mm" : "";
   AtomicFile out(path, binary);
   auto& s = out.stream();
   const std::size_t nf = mesh.triangles.size();
@@ -206,7 +226,8 @@ void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool bin
     char header[80] = {};
     std::string h = kZoneTag;
     for (std::size_t i = 0; i < mesh.zone_names.size(); ++i) h += (i ? "," : "") + mesh.zone_names[i];
-    if (h.size() > 80 || mesh.zone_names.empty()) h = "bionicwear binary STL";
+    if (!units.empty()) h += ";" + units;
+    if (h.size() > 80 || mesh.zone_names.empty()) h = "bionicwear binary STL" + (units.empty() ? "" : " " + units);
     std::memcpy(header, h.data(), std::min<std::size_t>(80, h.size()));
     s.write(header, 80);
     const auto n = static_cast<std::uint32_t>(nf);
@@ -216,8 +237,8 @@ void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool bin
       float v[12];
       auto nrm = triangle_normal(mesh, i);
       for (int c = 0; c < 3; ++c) v[c] = static_cast<float>(nrm[c]);
-      for (int k = 0; k < 3; ++k)
-        for (int c = 0; c < 3; ++c) v[3 + 3 * k + c] = static_cast<float>(mesh.vertices[mesh.triangles[i][k]][c]);
+      for (int j = 0; j < 3; ++j)
+        for (int c = 0; c < 3; ++c) v[3 + 3 * j + c] = static_cast<float>(mesh.vertices[mesh.triangles[i][j]][c] * k);
       std::uint16_t attr = mesh.zone.empty() ? 0 : mesh.zone[i];
       std::memcpy(&buf[50 * i], v, 48);
       std::memcpy(&buf[50 * i + 48], &attr, 2);
@@ -225,14 +246,14 @@ void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool bin
     s.write(buf.data(), static_cast<std::streamsize>(buf.size()));
   } else {
     fmt::memory_buffer b;
-    fmt::format_to(std::back_inserter(b), "solid bionicwear\n");
+    fmt::format_to(std::back_inserter(b), "solid bionicwear{}\n", units.empty() ? "" : " " + units);
     for (std::size_t i = 0; i < nf; ++i) {
       auto nrm = triangle_normal(mesh, i);
       fmt::format_to(std::back_inserter(b), "  facet normal {:.9g} {:.9g} {:.9g}\n    outer loop\n", nrm[0], nrm[1],
                      nrm[2]);
-      for (int k = 0; k < 3; ++k) {
-        const auto& p = mesh.vertices[mesh.triangles[i][k]];
-        fmt::format_to(std::back_inserter(b), "      vertex {:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
+      for (int j = 0; j < 3; ++j) {
+        const auto& p = mesh.vertices[mesh.triangles[i][j]];
+        fmt::format_to(std::back_inserter(b), "      vertex {:.9g} {:.9g} {:.9g}\n", p[0] * k, p[1] * k, p[2] * k);
       }
       fmt::format_to(std::back_inserter(b), "    endloop\n  endfacet\n");
     }

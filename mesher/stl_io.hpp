@@ -18,7 +18,8 @@ struct StlReadOptions {
 
 /// Reads a binary or ASCII STL (autodetected: a file whose size is
 /// 84 + 50·N for the N in its header is binary, otherwise it must start
-/// with "solid" and be ASCII).  Coordinates are taken as metres.
+/// with "solid" and be ASCII).  Coordinates are taken as metres unless the
+/// header says "units=mm" (as write_stl writes it for millimetres).
 /// Vertices are welded (see StlReadOptions); triangles that collapse after
 /// welding are dropped.  Zone ids/names are restored from a binary file
 /// written by write_stl; otherwise all triangles get zone 0 ("wall").
@@ -29,7 +30,9 @@ WallMesh read_stl(const std::filesystem::path& path, const StlReadOptions& optio
 /// Writes `mesh` as STL (binary by default, ASCII if !binary) atomically
 /// (temp file + rename).  Facet normals are the right-hand normals of the
 /// triangles (pointing into the particle space).  Coordinates are written
-/// in metres as float32 (binary) or %.9g (ASCII).
-void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool binary = true);
+/// in `unit` as float32 (binary) or %.9g (ASCII), the unit named in the
+/// header ("bionicwear zones=...;units=mm", "solid bionicwear units=mm").
+void write_stl(const WallMesh& mesh, const std::filesystem::path& path, bool binary = true,
+               LengthUnit unit = LengthUnit::m);
 
 }  // namespace bionicwear::mesher

@@ -69,12 +69,13 @@ void write_vtp(const std::filesystem::path& path, const WallMesh& mesh, const st
   write_file_atomic(path, std::string_view(b.data(), b.size()));
 }
 
-void write_obj(const WallMesh& mesh, const std::filesystem::path& path) {
+void write_obj(const WallMesh& mesh, const std::filesystem::path& path, LengthUnit unit) {
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
-  fmt::format_to(out, "# bionicwear wall mesh, metres, {} vertices, {} triangles\n", mesh.vertices.size(),
-                 mesh.triangles.size());
-  for (const auto& p : mesh.vertices) fmt::format_to(out, "v {:.10g} {:.10g} {:.10g}\n", p[0], p[1], p[2]);
+  const double k = metres_to(unit);
+  fmt::format_to(out, "# bionicwear mesh, units={} ({}), {} vertices, {} triangles\n", to_string(unit),
+                 unit == LengthUnit::mm ? "millimetres" : "metres", mesh.vertices.size(), mesh.triangles.size());
+  for (const auto& p : mesh.vertices) fmt::format_to(out, "v {:.10g} {:.10g} {:.10g}\n", p[0] * k, p[1] * k, p[2] * k);
   long current = -1;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     ZoneId z = mesh.zone.empty() ? 0 : mesh.zone[f];

@@ -23,6 +23,6 @@ void write_vtp(const std::filesystem::path& path, const WallMesh& mesh,
 
 /// Writes `mesh` as Wavefront OBJ (metres), atomically; triangles are
 /// grouped per zone ("g <zone name>").
-void write_obj(const WallMesh& mesh, const std::filesystem::path& path);
+void write_obj(const WallMesh& mesh, const std::filesystem::path& path, LengthUnit unit = LengthUnit::m);
 
 }  // namespace bionicwear::mesher

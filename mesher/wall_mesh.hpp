@@ -29,4 +29,10 @@ struct WallMesh {
   std::size_t num_vertices() const { return vertices.size(); }
 };
 
+/// Length unit of an exported file.  Meshes are metres in memory; CAD tools
+/// read STL as millimetres, the DEM and ParaView work in metres.
+enum class LengthUnit { m, mm };
+inline const char* to_string(LengthUnit u) { return u == LengthUnit::mm ? "mm" : "m"; }
+inline double metres_to(LengthUnit u) { return u == LengthUnit::mm ? 1e3 : 1.0; }
+
 }  // namespace bionicwear::mesher

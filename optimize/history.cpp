@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "design/util/atomic_file.hpp"
+#include "design/util/error.hpp"
 
 namespace bionicwear::opt {
 
@@ -63,6 +65,28 @@ Record record_from_json(const nlohmann::json& j) {
   return r;
 }
 
+namespace {
+/// A record read back from `file`:`line`; InputError naming both when the
+/// record lacks a field, has one of the wrong type, or says ok without a
+/// finite objective (it would pass for a feasible point).
+Record checked_record(const nlohmann::json& j, const std::filesystem::path& file, int line) {
+  Record r;
+  try {
+    r = record_from_json(j);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}:{}: history record with missing or mistyped fields ({}); remove the line to "
+                                 "resume",
+                                 file.string(), line, e.what()));
+  }
+  if (r.eval.ok && !std::isfinite(r.eval.objective))
+    throw InputError(fmt::format("{}:{}: history record says ok but its objective is {} (rule: an ok evaluation has a "
+                                 "finite objective); remove the line to resume",
+                                 file.string(), line, j.at("eval").contains("objective") ? j["eval"]["objective"].dump()
+                                                                                          : "missing"));
+  return r;
+}
+}  // namespace
+
 History::History(std::filesystem::path file) : file_(std::move(file)) {
   if (file_.empty() || !std::filesystem::exists(file_)) return;
   std::ifstream in(file_, std::ios::binary);
@@ -83,19 +107,19 @@ History::History(std::filesystem::path file) : file_(std::move(file)) {
           ++repaired_;
           break;
         }
-        throw std::runtime_error(fmt::format("{}:{}: corrupt history line (not one JSON record); remove it to resume",
+        throw InputError(fmt::format("{}:{}: corrupt history line (not one JSON record); remove it to resume",
                                              file_.string(), line_no));
       }
       if (torn) {
         // A complete record without its newline: keep it and end the line.
-        Record r = record_from_json(j);
+        Record r = checked_record(j, file_, line_no);
         by_key_[r.task.key] = records_.size();
         records_.push_back(std::move(r));
         std::ofstream(file_, std::ios::app) << '\n';
         good_end = all.size() + 1;
         break;
       }
-      Record r = record_from_json(j);
+      Record r = checked_record(j, file_, line_no);
       by_key_[r.task.key] = records_.size();
       records_.push_back(std::move(r));
     }

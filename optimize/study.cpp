@@ -196,6 +196,30 @@ Study load_study(const std::filesystem::path& file, const std::string& command) 
   return parse_study(t, file, command);
 }
 
+namespace {
+/// The most points a sweep may declare: each is a DEM case or more.
+constexpr double kMaxSweepPoints = 1e5;
+
+/// Levels (and base values) inside the declared bounds; the grid's size
+/// bounded before any point is built.
+void check_sweep_levels(const SweepSettings& sw, const std::vector<Variable>& declared) {
+  auto check = [&](const std::string& key, const std::string& name, double v) {
+    for (const auto& var : declared)
+      if (var.name == name)
+        require(v >= var.lower && v <= var.upper, key, v,
+                fmt::format("outside the declared bounds [{}, {}] of variables.{}", var.lower, var.upper, name));
+  };
+  double points = 1.0;
+  for (const auto& [n, vals] : sw.levels) {
+    for (std::size_t i = 0; i < vals.size(); ++i) check(fmt::format("sweep.levels.{}[{}]", n, i), n, vals[i]);
+    points = sw.mode == "factorial" ? points * static_cast<double>(vals.size()) : points + static_cast<double>(vals.size());
+  }
+  for (const auto& [n, v] : sw.base) check("sweep.base." + n, n, v);
+  require(points <= kMaxSweepPoints, "sweep.levels", fmt::format("{:.0f} points ({})", points, sw.mode),
+          fmt::format("a sweep holds at most {:.0f} points", kMaxSweepPoints));
+}
+}  // namespace
+
 Study parse_study(const toml::table& t, const std::filesystem::path& file, const std::string& command) {
   Study s;
   s.file = file;
@@ -218,9 +242,12 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
   if (const toml::table* o = sub_table(t, "objective")) s.objective_table = *o;
 
   // -- variables
-  if (command == "optimize") {
-    const toml::table* vars = sub_table(t, "variables");
+  // A sweep reads [variables] when the file declares it (a file may serve
+  // both commands): its levels must then lie inside the declared bounds.
+  const toml::table* vars = sub_table(t, "variables");
+  if (command == "optimize")
     require(vars && !vars->empty(), "variables", "(none)", "an optimisation study declares at least one [variables.NAME]");
+  if (vars) {
     for (auto&& [k, v] : *vars) {
       Variable var;
       var.name = std::string(k.str());
@@ -250,8 +277,6 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
       s.variables.push_back(var);
     }
   }
-  // A sweep ignores [variables] (a file may serve both commands); its
-  // points are the levels as written.
 
   // -- sweep
   if (const toml::table* sw = sub_table(t, "sweep")) {
@@ -276,7 +301,10 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
     kc.finish();
   }
   if (command == "sweep") {
+    const std::vector<Variable> declared = std::move(s.variables);
+    s.variables.clear();
     require(!s.sweep.levels.empty(), "sweep.levels", "(none)", "a sweep study declares [sweep.levels]");
+    check_sweep_levels(s.sweep, declared);
     if (s.sweep.mode == "oat")
       for (const auto& [n, vals] : s.sweep.levels)
         require(s.sweep.base.count(n) == 1, "sweep.base." + n, "(missing)", "one-factor-at-a-time needs a base value for every factor");

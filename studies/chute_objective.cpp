@@ -71,7 +71,7 @@ class ChuteEvaluator : public opt::Evaluator {
       const mesher::WallMesh solid = mesher::build_solid(d);
       const mesher::SolidCheck chk = mesher::check_solid(solid);
       if (!chk.ok()) throw std::runtime_error("liner solid failed the CGAL checks: " + chk.problem);
-      mesher::write_stl(solid, stl);
+      mesher::write_stl(solid, stl, true, mesher::LengthUnit::mm);  // a liner for CAD: millimetres
     };
   }
 

@@ -55,12 +55,28 @@ double texture_period(const design::DesignParams& d) {
   return 0;
 }
 
-StudyDesign read_design(const fs::path& base, const std::string& rel, const std::string& key) {
+/// Reads a study's design file and checks it before any case starts: its
+/// chute is the scenario's kind and it satisfies its design rules (the
+/// texture lays out), so a study never runs the smooth case for minutes
+/// and then fails on the bionic one.
+StudyDesign read_design(const fs::path& base, const std::string& rel, const std::string& key, Scenario scenario) {
   StudyDesign d;
   d.path = fs::path(rel).is_absolute() ? fs::path(rel) : base / rel;
   if (!fs::exists(d.path)) throw bad_value(key, "'" + rel + "'", "design file not found (" + d.path.string() + ")");
+  if (!fs::is_regular_file(d.path)) throw bad_value(key, "'" + rel + "'", "is not a file (" + d.path.string() + ")");
   d.params = design::load_design_params(d.path);
   d.name = d.params.name.empty() ? d.path.stem().string() : d.params.name;
+  const design::ChuteKind want =
+      scenario == Scenario::s3_loading ? design::ChuteKind::loading : design::ChuteKind::impact;
+  if (d.params.chute.kind != want)
+    throw bad_value(key, "'" + rel + "'",
+                    fmt::format("its chute.kind is {}; scenario {} needs a {} chute", design::to_string(d.params.chute.kind),
+                                to_string(scenario), design::to_string(want)));
+  try {
+    (void)design::build_design(d.params);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{} = '{}': {}", key, rel, e.what()));
+  }
   return d;
 }
 
@@ -177,14 +193,14 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   s.op = s.scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point();
   const std::string smooth = st.string("smooth", "");
   if (smooth.empty()) throw InputError("study.smooth: missing (the smooth reference design file)");
-  s.smooth = read_design(base, smooth, "study.smooth");
+  s.smooth = read_design(base, smooth, "study.smooth", s.scenario);
   if (const toml::node* n = st.get("designs")) {
     const toml::array* a = n->as_array();
     if (!a) throw bad_value("study.designs", opt::toml_text(n), "must be an array of design file paths");
     for (size_t i = 0; i < a->size(); ++i) {
       auto p = (*a)[i].value<std::string>();
       if (!p) throw bad_value(fmt::format("study.designs[{}]", i), opt::toml_text(&(*a)[i]), "must be a path string");
-      s.designs.push_back(read_design(base, *p, fmt::format("study.designs[{}]", i)));
+      s.designs.push_back(read_design(base, *p, fmt::format("study.designs[{}]", i), s.scenario));
     }
   }
   if (s.designs.empty()) throw InputError("study.designs: missing or empty (at least one bionic design file)");
@@ -316,6 +332,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
 }
 
 StudySpec load_study(const fs::path& path, const std::optional<Fidelity>& fidelity_override) {
+  if (fs::is_directory(path)) throw bad_value("study", "'" + path.string() + "'", "is a folder, not a study file");
   std::ifstream in(path);
   if (!in) throw bad_value("study", "'" + path.string() + "'", "file not found or unreadable");
   std::stringstream ss;
@@ -776,7 +793,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
                                          chk.problem));
           continue;
         }
-        mesher::write_stl(solid, out / "stl" / (d->name + ".stl"));
+        mesher::write_stl(solid, out / "stl" / (d->name + ".stl"), true, mesher::LengthUnit::mm);
       } catch (const std::exception& e) {
         warnings.push_back(fmt::format("{}: STL export failed: {}", d->name, e.what()));
       }
@@ -1085,7 +1102,7 @@ nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOpt
   summary["metadata"] = run_metadata();
   for (const auto& w : warnings) report += "> warning: " + w + "\n";
   report += "\nFiles: `summary.json`, `cases/*/series.csv` (time series), `cases/*/wear_map.csv`, "
-            "`cases/*/wall.vtp` (ParaView, per-triangle wear), `stl/*.stl` (closed liner solids), plots "
+            "`cases/*/wall.vtp` (ParaView, per-triangle wear), `stl/*.stl` (closed liner solids, millimetres), plots "
             "`wear_vs_time.*`, `outlet_mass.*`, `wear_map_*.png`" +
             std::string(s.kind == StudyKind::sensitivity ? ", `sensitivity.*`" : "") + ".\n";
   report += "\nHow this model differs from the thesis's EDEM runs is written down in docs/studies.md.\n";

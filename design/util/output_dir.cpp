@@ -81,14 +81,16 @@ OutputDir::OutputDir(fs::path dir, const OutputClaim& claim) : dir_(std::move(di
   fs::create_directories(dir_, ec);
   if (ec)
     throw InputError(fmt::format("{} = {}: cannot create the output folder: {}", opt, dir_.string(), ec.message()));
-  const fs::path lock = dir_ / kLock;
-  lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  lock_ = dir_ / kLock;
+  created_lock_ = !fs::exists(lock_);
+  lock_fd_ = ::open(lock_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (lock_fd_ < 0)
     throw InputError(fmt::format("{} = {}: cannot write in the output folder: {}", opt, dir_.string(),
                                  std::strerror(errno)));
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     ::close(lock_fd_);
     lock_fd_ = -1;
+    created_lock_ = false;
     throw InputError(fmt::format("{} = {}: another run is writing to this folder (rule: an output folder holds one "
                                  "run at a time)",
                                  opt, dir_.string()));
@@ -102,8 +104,7 @@ OutputDir::OutputDir(fs::path dir, const OutputClaim& claim) : dir_(std::move(di
     if (same && claim.resume) {
       resumed_ = true;
     } else if (!claim.force) {
-      ::close(lock_fd_);
-      lock_fd_ = -1;
+      release();
       const std::string what = !has_owner ? "files that no bionicwear run of this version wrote"
                                : same     ? "the results of this same run (`" + claim.command + "` does not resume)"
                                           : "the results of `" + theirs + "`";
@@ -118,12 +119,22 @@ OutputDir::OutputDir(fs::path dir, const OutputClaim& claim) : dir_(std::move(di
   if (!resumed_) write_file_atomic(owner, mine + "\n");
 }
 
-OutputDir::OutputDir(OutputDir&& o) noexcept : dir_(std::move(o.dir_)), lock_fd_(o.lock_fd_), resumed_(o.resumed_) {
+OutputDir::OutputDir(OutputDir&& o) noexcept
+    : dir_(std::move(o.dir_)), lock_(std::move(o.lock_)), lock_fd_(o.lock_fd_), created_lock_(o.created_lock_),
+      resumed_(o.resumed_) {
   o.lock_fd_ = -1;
+  o.created_lock_ = false;
 }
 
-OutputDir::~OutputDir() {
-  if (lock_fd_ >= 0) ::close(lock_fd_);
+void OutputDir::release() noexcept {
+  if (lock_fd_ < 0) return;
+  // A lock file this run created goes while it is still held, so a folder
+  // is left as the run found it or with its results only.
+  if (created_lock_) ::unlink(lock_.c_str());
+  ::close(lock_fd_);
+  lock_fd_ = -1;
 }
+
+OutputDir::~OutputDir() { release(); }
 
 }  // namespace bionicwear

@@ -40,8 +40,10 @@ class OutputDir {
   bool resumed() const { return resumed_; }
 
  private:
-  std::filesystem::path dir_;
+  void release() noexcept;
+  std::filesystem::path dir_, lock_;
   int lock_fd_ = -1;
+  bool created_lock_ = false;
   bool resumed_ = false;
 };
 

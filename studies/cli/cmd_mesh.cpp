@@ -15,6 +15,7 @@
 #include "design/preview.hpp"
 #include "design/util/atomic_file.hpp"
 #include "design/util/error.hpp"
+#include "design/util/output_dir.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
@@ -25,7 +26,7 @@ namespace bionicwear::cli {
 
 namespace {
 struct MeshArgs {
-  std::string design, out, format, preview, bumps;
+  std::string design, out, format, preview, bumps, units;
   bool wall_only = false, coarse = false, texture_only = false, json = false, no_sides = false;
   double max_edge_mm = 0, chord_error_mm = 0, slice_width_mm = 0;
 };
@@ -35,13 +36,29 @@ std::string pick_format(const MeshArgs& a) {
   const std::string ext = std::filesystem::path(a.out).extension().string();
   if (ext == ".obj") return "obj";
   if (ext == ".vtp") return "vtp";
-  return "stl";
+  if (ext == ".stl" || ext == ".STL") return "stl";
+  throw bad_value("-o", a.out,
+                  "rule: the extension names the format (.stl, .obj, .vtp), or --format names it");
+}
+
+/// Millimetres for the solid liner (what CAD tools assume of an STL),
+/// metres for the DEM wall mesh.
+mesher::LengthUnit pick_units(const MeshArgs& a, const std::string& format) {
+  if (a.units.empty()) return a.wall_only || format == "vtp" ? mesher::LengthUnit::m : mesher::LengthUnit::mm;
+  if (a.units == "mm") return mesher::LengthUnit::mm;
+  if (a.units == "m") return mesher::LengthUnit::m;
+  throw bad_value("--units", a.units, "rule: mm or m");
 }
 
 void run(const MeshArgs& a) {
   const std::string fmt_name = pick_format(a);
   if (fmt_name != "stl" && fmt_name != "stl-ascii" && fmt_name != "obj" && fmt_name != "vtp")
     throw bad_value("--format", fmt_name, "rule: one of stl, stl-ascii, obj, vtp");
+  const mesher::LengthUnit units = pick_units(a, fmt_name);
+  // Every output is checked before the mesh is built.
+  require_writable_target(a.out, "-o");
+  if (!a.preview.empty()) require_writable_target(a.preview, "--preview");
+  if (!a.bumps.empty()) require_writable_target(a.bumps, "--bumps");
   auto design = design::load_design(a.design);
   mesher::MeshOptions o;
   o.max_edge_m = a.max_edge_mm * 1e-3;
@@ -49,8 +66,9 @@ void run(const MeshArgs& a) {
   o.thesis_like_coarse = a.coarse;
   o.slice_width_m = a.slice_width_mm * 1e-3;
   o.texture_region_only = a.texture_only;
-  if (a.max_edge_mm < 0) throw bad_value("--max-edge", a.max_edge_mm, "rule: must be > 0 mm");
-  if (a.chord_error_mm < 0) throw bad_value("--chord-error", a.chord_error_mm, "rule: must be > 0 mm");
+  if (!(a.max_edge_mm >= 0)) throw bad_value("--max-edge", a.max_edge_mm, "rule: must be > 0 mm");
+  if (!(a.chord_error_mm >= 0)) throw bad_value("--chord-error", a.chord_error_mm, "rule: must be > 0 mm");
+  if (!(a.slice_width_mm >= 0)) throw bad_value("--slice-width", a.slice_width_mm, "rule: must be > 0 mm");
   mesher::MeshReport r;
   mesher::WallMesh m;
   mesher::SolidCheck c;
@@ -65,10 +83,13 @@ void run(const MeshArgs& a) {
     if (!c.ok())
       throw SimulationError(fmt::format("refusing to write a broken solid to {}: {}", a.out, c.problem));
   }
-  if (fmt_name == "stl") mesher::write_stl(m, a.out, true);
-  else if (fmt_name == "stl-ascii") mesher::write_stl(m, a.out, false);
-  else if (fmt_name == "obj") mesher::write_obj(m, a.out);
-  else mesher::write_vtp(a.out, m);
+  if (fmt_name == "stl") mesher::write_stl(m, a.out, true, units);
+  else if (fmt_name == "stl-ascii") mesher::write_stl(m, a.out, false, units);
+  else if (fmt_name == "obj") mesher::write_obj(m, a.out, units);
+  else {
+    if (units != mesher::LengthUnit::m) throw bad_value("--units", a.units, "rule: VTP files are written in metres");
+    mesher::write_vtp(a.out, m);
+  }
   if (!a.preview.empty()) design::write_height_map_png(design, a.preview);
   if (!a.bumps.empty()) {
     std::string csv = "index,shape,s_m,w_m,x_m,y_m,z_m,a_m,b_m,c_m,angle_deg,capped,volume_m3\n";
@@ -91,6 +112,7 @@ void run(const MeshArgs& a) {
                      {"kind", a.wall_only ? "wall" : "solid"},
                      {"output", a.out},
                      {"format", fmt_name},
+                     {"units", mesher::to_string(units)},
                      {"triangles", r.triangles},
                      {"vertices", r.vertices},
                      {"bumps", r.bumps},
@@ -108,13 +130,13 @@ void run(const MeshArgs& a) {
     return;
   }
   fmt::print("{}: {} {} triangles, {} bumps, area {:.6g} m2{}, added volume {:.4g} mm3, max height {:.3g} mm, "
-             "checks passed ({}) -> {} [{}] in {:.2f} s\n",
+             "checks passed ({}) -> {} [{}, {}] in {:.2f} s\n",
              design.params.name, a.wall_only ? "wall" : "solid", r.triangles, r.bumps, r.area_m2,
              a.wall_only ? "" : fmt::format(", volume {:.6g} m3", c.volume_m3), r.added_volume_m3 * 1e9,
              r.max_height_m * 1e3,
              a.wall_only ? "manifold, oriented, no self-intersections"
                          : "closed, manifold, outward, no self-intersections",
-             a.out, fmt_name, r.seconds);
+             a.out, fmt_name, mesher::to_string(units), r.seconds);
 }
 }  // namespace
 
@@ -131,6 +153,9 @@ void add_mesh_command(CLI::App& app) {
   sub->add_option("--slice-width", args->slice_width_mm, "periodic slice of this width (mm), bottom only");
   sub->add_flag("--texture-only", args->texture_only, "mesh only the texture region's s range");
   sub->add_option("--format", args->format, "stl | stl-ascii | obj | vtp (default: from the extension)");
+  sub->add_option("--units", args->units,
+                  "mm | m: coordinates of the file (default mm for the solid liner, as CAD tools read STL; m for "
+                  "--wall-only and VTP)");
   sub->add_option("--preview", args->preview, "also write a shaded height-map PNG of the texture");
   sub->add_option("--bumps", args->bumps, "also write the bump list as CSV (s, w, 3D centre, semi-axes, volume)");
   sub->add_flag("--json", args->json, "print the summary as JSON");

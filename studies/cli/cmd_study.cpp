@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "design/util/error.hpp"
+#include "design/util/output_dir.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/study.hpp"
 
@@ -14,7 +15,7 @@ void add_study_command(CLI::App& app) {
       "study", "Run a chute wear study (smooth vs bionic, sensitivity, fidelity validation); see docs/studies.md");
   struct Opts {
     std::string file, out, fidelity;
-    bool progress = false, quiet = false;
+    bool progress = false, quiet = false, force = false;
     int jobs = 0;
     double log_every = 60;
   };
@@ -24,6 +25,7 @@ void add_study_command(CLI::App& app) {
   sub->add_option("--fidelity", o->fidelity, "full | slice | fast (overrides the study file)");
   sub->add_flag("--progress", o->progress, "show the progress line even when stderr is not a TTY");
   sub->add_flag("--quiet", o->quiet, "no per-case log lines");
+  sub->add_flag("--force", o->force, "clear an output folder that holds another study's results");
   sub->add_option("-j,--jobs", o->jobs,
                   "cases run side by side, each with its share of the OpenMP threads (default 0: one per core)");
   sub->add_option("--log-every", o->log_every,
@@ -32,7 +34,13 @@ void add_study_command(CLI::App& app) {
   sub->callback([o] {
     std::optional<studies::Fidelity> f;
     if (!o->fidelity.empty()) f = studies::fidelity_from_string("--fidelity", o->fidelity);
+    require(o->jobs >= 0, "--jobs", o->jobs, "must be >= 0 (0: one case per core)");
+    require(o->log_every >= 0, "--log-every", o->log_every,
+            "must be >= 0 (wall seconds between a case's log lines; 0: none)");
     const studies::StudySpec spec = studies::load_study(o->file, f);
+    // The folder resumes this study (finished cases are kept) and refuses another's.
+    const OutputDir out(o->out, {"study", fmt::format("{} ({})", spec.name, spec.resolved.value("scenario", "")),
+                                 o->force, true});
     const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet, o->jobs, o->log_every});
     auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
     if (summary.contains("reduction_percent"))

@@ -2,6 +2,7 @@
 // studies/cli/cmd_<name>.cpp.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -33,9 +34,22 @@ int main(int argc, char** argv) {
   cli::add_sweep_command(app);
   cli::add_bench_command(app);
   try {
+    if (argc > 1 && argv[1][0] != '-') {
+      std::string known;
+      bool found = false;
+      for (const auto* sub : app.get_subcommands({})) {
+        known += (known.empty() ? "" : ", ") + sub->get_name();
+        found |= sub->get_name() == argv[1];
+      }
+      if (!found) throw InputError(fmt::format("'{}' is not a command (rule: one of {}; see --help)", argv[1], known));
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version leave with 0; every command-line error is bad
+    // input: one line on stderr, exit 2 (whatever CLI11's own code for it).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    fmt::print(stderr, "bionicwear: error: {} (see --help)\n", e.what());
+    return 2;
   } catch (const cli::CommandExit& e) {
     return e.code;
   } catch (const InputError& e) {

@@ -38,6 +38,9 @@ struct Case {
   std::vector<std::string> needles;
 };
 
+/// gtest prints a case by its name only.
+inline void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
+
 inline std::string source(const std::string& rel) { return std::string(BIONICWEAR_SOURCE_DIR) + "/" + rel; }
 
 inline std::string read_file(const fs::path& p) {
@@ -89,6 +92,14 @@ inline void check(const Case& c) {
   SCOPED_TRACE(c.name + ": bionicwear " + c.args);
   const fs::path dir = scratch(c.name);
   for (const auto& [name, text] : c.files) {
+    if (!name.empty() && name.back() == '/') {  // a folder
+      fs::create_directories(dir / name);
+      continue;
+    }
+    if (name.rfind("fifo:", 0) == 0) {  // a FIFO
+      ::mkfifo((dir / name.substr(5)).c_str(), 0644);
+      continue;
+    }
     const fs::path p = dir / name;
     if (p.has_parent_path()) fs::create_directories(p.parent_path());
     std::ofstream(p, std::ios::binary) << text;

@@ -460,8 +460,10 @@ TEST(Resume, KilledRunRestartedRepeatsNothingAndEndsAtTheSameAnswer) {
   EXPECT_EQ(s_part["best"]["x"], s_full["best"]["x"]);
   EXPECT_EQ(s_part["best"]["objective"], s_full["best"]["objective"]);
 
-  // (b) a history truncated by a kill (last records lost, last line torn).
+  // (b) a history truncated by a kill (last records lost, last line torn),
+  // in a folder the killed run had claimed (its owner file).
   fs::create_directories(cut);
+  fs::copy_file(full + "/.bionicwear.owner", cut + "/.bionicwear.owner");
   {
     std::ofstream out(cut + "/history.jsonl");
     for (std::size_t i = 0; i < 20; ++i) out << h_full[i].dump() << "\n";
