@@ -82,7 +82,11 @@ while IFS= read -r summary; do
     done
   fi
   [ -e "$DIR/$folder/report.md" ] && figs=("[report.md]($folder/report.md)" "${figs[@]}")
-  joined=$(IFS=,; echo "${figs[*]:-–}" | sed 's/,/, /g')
+  joined="–"
+  if [ ${#figs[@]} -gt 0 ]; then
+    joined=$(printf '%s, ' "${figs[@]}")
+    joined=${joined%, }
+  fi
   rows+=("$(jq -r --arg folder "$folder" --arg figs "$joined" "$ROW" "$summary")")
 done < <(find "$DIR" -mindepth 2 -maxdepth 3 -name summary.json | LC_ALL=C sort)
 
