@@ -13,8 +13,12 @@ double parse_number(const std::string& key, const std::string& text) {
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-    throw bad_value(key, "'" + text + "'", "not a finite number");
+  if (end == text.c_str() || *end != '\0') throw bad_value(key, "'" + text + "'", "not a finite number");
+  if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1.0))
+    throw bad_value(key, "'" + text + "'", "beyond the largest finite number (1.8e308)");
+  if (errno == ERANGE)
+    throw bad_value(key, "'" + text + "'",
+                    "below the smallest normal number (2.2e-308): write 0 or a value of a physical size");
   return v;
 }
 
