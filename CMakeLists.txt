@@ -40,6 +40,8 @@ find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(TBB REQUIRED CONFIG)           # before OpenVDB's own FindTBB
 find_package(CGAL REQUIRED)
 find_package(OpenVDB REQUIRED)
+find_package(Pagmo REQUIRED)                # population / multi-objective optimisers (optimize/population.cpp)
+find_package(muparser REQUIRED)             # expression objectives (optimize/expression.cpp)
 
 # --- version header (stamped at build time: scripts/stamp.cmake) -------------
 find_package(Git QUIET)

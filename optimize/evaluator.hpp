@@ -43,6 +43,12 @@ struct Evaluation {
   bool ok = false;              ///< false: evaluation failed, `error` says why
   std::string error;
   nlohmann::json extra = nlohmann::json::object();  ///< model-specific numbers (per-zone wear, ...)
+  /// Named objectives beyond `objective` (e.g. holdup, exit_speed, or an
+  /// expression study's f1, f2); written to the history only when non-empty,
+  /// so older history lines read back with empty maps.
+  std::map<std::string, double> objectives;
+  /// Named constraint values g <= 0 the model reports (expression studies).
+  std::map<std::string, double> constraints;
   double wall_s = 0.0;          ///< filled in by the farm
 };
 
@@ -76,6 +82,10 @@ class Evaluator {
   virtual bool needs_feasible_design() const { return false; }
   /// Allowed variable names (empty: any name).
   virtual std::vector<std::string> allowed_variables() const { return {}; }
+  /// Names of the objectives this model reports in Evaluation::objectives
+  /// (selectable in optimizer.objectives besides "wear" and
+  /// "throughput_ratio").  The expression objective's default objectives.
+  virtual std::vector<std::string> objective_names() const { return {}; }
   /// STL export of a design, or an empty function.
   virtual DesignExport design_export() const { return {}; }
 };

@@ -15,6 +15,7 @@
 
 #include "design/util/error.hpp"
 #include "optimize/evaluator.hpp"
+#include "optimize/expression.hpp"
 
 namespace bionicwear::opt {
 
@@ -37,6 +38,8 @@ nlohmann::json to_json(const Evaluation& e) {
   j["ok"] = e.ok;
   if (!e.error.empty()) j["error"] = e.error;
   if (!e.extra.empty()) j["extra"] = e.extra;
+  for (const auto& [k, v] : e.objectives) j["objectives"][k] = num(v);
+  for (const auto& [k, v] : e.constraints) j["constraints"][k] = num(v);
   j["wall_s"] = e.wall_s;
   return j;
 }
@@ -52,6 +55,12 @@ Evaluation evaluation_from_json(const nlohmann::json& j) {
   e.ok = j.value("ok", false);
   e.error = j.value("error", std::string());
   if (j.contains("extra")) e.extra = j["extra"];
+  for (const char* k : {"objectives", "constraints"}) {
+    auto it = j.find(k);
+    if (it == j.end() || !it->is_object()) continue;
+    auto& m = std::string(k) == "objectives" ? e.objectives : e.constraints;
+    for (const auto& [name, v] : it->items()) m[name] = num_of(*it, name.c_str());
+  }
   e.wall_s = j.value("wall_s", 0.0);
   return e;
 }
@@ -338,6 +347,8 @@ std::vector<ObjectiveEntry>& registry() {
          analytic_factory(noisy_rosen, false)},
         {"analytic:sleep", "sphere that sleeps (or spins) duration_s per evaluation: farm benchmark",
          analytic_factory(sleep, false)},
+        {"expression", "muparser expressions f1, f2, ... (objectives) and g1, ... (constraints) over the study variables",
+         &make_expression_evaluator},
         // Later: {"chute:abrasive", ..., &make_chute_abrasive}, {"chute:erosive", ...}.
     };
   }();

@@ -11,6 +11,7 @@
 #include "design/util/atomic_file.hpp"
 #include "design/util/gnuplot.hpp"
 #include "design/util/metadata.hpp"
+#include "optimize/population.hpp"
 #include "optimize/run.hpp"
 
 namespace bionicwear::opt {
@@ -209,6 +210,7 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   write_file_atomic(dir / "history.csv", history_csv(s, h));
   write_file_atomic(dir / "candidates.csv", candidates_csv(s, res));
   if (opt.plots) write_plots(s, res, dir);
+  const std::string population_md = write_population_outputs(s, res, ev, dir, opt.plots);
 
   const CandidateResult* best = res.best >= 0 ? &res.candidates[static_cast<std::size_t>(res.best)] : nullptr;
   // best.toml: the best point and the resolved study.
@@ -282,7 +284,17 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                       {"failed", res.stats.failures},
                       {"history_loaded", res.history_loaded},
                       {"history_total", h.records().size()},
-                      {"nlopt_calls", res.nlopt_calls}};
+                      {"nlopt_calls", res.nlopt_calls},
+                      {"points", res.points_evaluated}};
+  // Honest reports: every bound or design rule active at the best point.
+  const auto active = (best && s.command == "optimize") ? active_constraints(s, best->x) : std::vector<ActiveConstraint>{};
+  j["active_bounds"] = nlohmann::json::array();
+  j["active_bounds_detail"] = nlohmann::json::array();
+  for (const auto& a : active) {
+    j["active_bounds"].push_back(a.name);
+    j["active_bounds_detail"].push_back(a.message);
+  }
+  add_population_summary(s, res, j);
   j["wall_s"] = res.wall_s;
   j["eval_wall_s"] = res.stats.eval_wall_s;
   j["coordinator_s"] = res.stats.coordinator_s;
@@ -318,9 +330,15 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
     if (res.indistinguishable.size() > 1)
       md << res.indistinguishable.size() - 1 << " other candidate(s) are within " << s.noise.k_sigma
          << " standard errors of the best (see summary.json).\n\n";
+    if (!active.empty()) {
+      md << "### Active at the best point\n\n";
+      for (const auto& a : active) md << "- " << a.message << "\n";
+      md << "\n";
+    }
   } else {
     md << "No feasible candidate was found.\n\n";
   }
+  md << population_md;
   md << "## Candidates\n\n| # | label |";
   for (const auto& v : s.variables) md << ' ' << v.name << " |";
   md << " objective | std | reduction % | throughput ratio | feasible |\n|---|---|";

@@ -14,16 +14,13 @@
 
 #include "design/util/error.hpp"
 #include "design/util/progress.hpp"
+#include "optimize/population.hpp"
 
 namespace bionicwear::opt {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kFeasTol = 1e-9;
-
-struct StopRun {
-  std::string why;
-};
 
 nlopt_algorithm algorithm_id(const std::string& name) {
   if (name == "LN_COBYLA") return NLOPT_LN_COBYLA;
@@ -38,7 +35,7 @@ nlopt_algorithm algorithm_id(const std::string& name) {
 }
 
 bool native_constraints(const std::string& name) { return name == "LN_COBYLA" || name == "GN_ISRES"; }
-bool is_global(const std::string& name) { return name[0] == 'G'; }
+bool is_global(const std::string& name) { return name[0] == 'G' || is_pagmo_algorithm(name); }
 
 std::string result_text(nlopt_result r) {
   switch (r) {
@@ -56,7 +53,7 @@ std::string result_text(nlopt_result r) {
   }
 }
 
-class Driver {
+class Driver final : public PopulationHooks {
  public:
   Driver(const Study& s, const RunOptions& opt, Evaluator& ev, History& hist, Farm& farm, RunResult& res)
       : s_(s), opt_(opt), ev_(ev), hist_(hist), farm_(farm), res_(res), key_(ev.key()) {
@@ -89,6 +86,7 @@ class Driver {
     double fstd = 0, tstd = 0;
     c.n_ok = 0;
     c.error.clear();
+    std::map<std::string, double> osum, gsum;
     for (int r = 0; r < c.n; ++r) {
       const Record* rec = hist_.find(cache_key(key_, make_task(key_, Candidate{c.x}, seed_of(r), r)));
       if (!rec) continue;
@@ -101,6 +99,13 @@ class Driver {
       tp.push_back(rec->eval.throughput);
       fstd = std::max(fstd, rec->eval.objective_std);
       tstd = std::max(tstd, rec->eval.throughput_std);
+      for (const auto& spec : s_.optimizer.objectives) {
+        const auto it = rec->eval.objectives.find(spec.name);
+        osum[spec.name] += spec.name == "wear" ? rec->eval.objective
+                           : it != rec->eval.objectives.end() ? it->second
+                                                              : NAN;
+      }
+      for (const auto& [g, v] : rec->eval.constraints) gsum[g] += v;
     }
     c.evaluated = true;
     auto mean_std = [](const std::vector<double>& v, double model_std, double& m, double& sd) {
@@ -117,10 +122,15 @@ class Driver {
       mean_std(f, fstd, c.mean, c.std);
       mean_std(tp, tstd, c.throughput, c.throughput_std);
       c.throughput_ratio = c.throughput / res_.baseline_throughput;
+      for (const auto& [k, v] : osum) c.objectives[k] = v / c.n_ok;
+      if (osum.count("throughput_ratio")) c.objectives["throughput_ratio"] = c.throughput_ratio;
+      for (const auto& [k, v] : gsum) c.constraints[k] = v / c.n_ok;
     }
+    double gmax = 0;
+    for (const auto& [k, v] : c.constraints) gmax = std::max(gmax, v);
     const bool tp_ok = !s_.throughput_constraint || !ev_.has_throughput() ||
                        (std::isfinite(c.throughput_ratio) && c.throughput_ratio >= 1.0 - s_.throughput_tol - kFeasTol);
-    c.feasible = c.n_ok > 0 && c.rule_violation <= kFeasTol && tp_ok;
+    c.feasible = c.n_ok > 0 && c.rule_violation <= kFeasTol && tp_ok && gmax <= kFeasTol;
   }
 
   /// One stderr line per finished evaluation (RunOptions::log), so a log
@@ -184,8 +194,8 @@ class Driver {
     auto x = snap_point(s_, raw);
     const std::string pk = point_key(x);
     if (auto it = index_.find(pk); it != index_.end()) return it->second;
-    if (stopped_) throw StopRun{stop_why_};
-    if (phase_over_) throw StopRun{"phase budget"};
+    if (stopped_) throw StopEvaluations{stop_why_};
+    if (phase_over_) throw StopEvaluations{"phase budget"};
     CandidateResult c;
     c.x = x;
     c.order = static_cast<int>(res_.candidates.size());
@@ -196,13 +206,13 @@ class Driver {
       if (evaluated_points_ >= max_points_) {
         stopped_ = true;
         stop_why_ = fmt::format("max_evals reached ({})", max_points_);
-        throw StopRun{stop_why_};
+        throw StopEvaluations{stop_why_};
       }
       if (evaluated_points_ >= phase_limit_) {
         phase_over_ = true;
-        throw StopRun{"phase budget"};
+        throw StopEvaluations{"phase budget"};
       }
-      ++evaluated_points_;
+      res_.points_evaluated = ++evaluated_points_;
       c.n = R_;
       run_tasks(tasks_for(c, 0, R_));
       aggregate(c);
@@ -212,6 +222,59 @@ class Driver {
     progress_tick();
     return c.order;
   }
+
+  // ---- a batch of candidates (pagmo: one generation), one farm.run call
+  std::vector<int> evaluate_batch(const std::vector<std::map<std::string, double>>& raw) override {
+    std::vector<int> out(raw.size(), -1);
+    std::vector<CandidateResult> fresh;
+    std::vector<Task> tasks;
+    std::vector<std::string> fresh_keys, keys(raw.size());
+    std::string stop;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      auto x = snap_point(s_, raw[i]);
+      keys[i] = point_key(x);
+      if (index_.count(keys[i]) || std::count(fresh_keys.begin(), fresh_keys.end(), keys[i]) || !stop.empty()) continue;
+      CandidateResult c;
+      c.x = x;
+      c.rule_violation = rule_violation(s_, x);
+      if (c.rule_violation > kFeasTol && ev_.needs_feasible_design()) {
+        c.error = "violates a design rule: not evaluated";
+      } else if (evaluated_points_ >= max_points_ || evaluated_points_ >= phase_limit_) {
+        (evaluated_points_ >= max_points_ ? stopped_ : phase_over_) = true;
+        if (stopped_) stop_why_ = fmt::format("max_evals reached ({})", max_points_);
+        stop = stopped_ ? stop_why_ : "phase budget";
+        continue;
+      } else {
+        res_.points_evaluated = ++evaluated_points_;
+        c.n = R_;
+        auto t = tasks_for(c, 0, R_);
+        tasks.insert(tasks.end(), t.begin(), t.end());
+      }
+      fresh_keys.push_back(keys[i]);
+      fresh.push_back(std::move(c));
+    }
+    if (!tasks.empty()) run_tasks(tasks);
+    for (std::size_t k = 0; k < fresh.size(); ++k) {
+      auto& c = fresh[k];
+      c.order = static_cast<int>(res_.candidates.size());
+      if (c.n > 0) aggregate(c);
+      index_[fresh_keys[k]] = c.order;
+      res_.candidates.push_back(std::move(c));
+    }
+    for (std::size_t i = 0; i < raw.size(); ++i)
+      if (auto it = index_.find(keys[i]); it != index_.end()) out[i] = it->second;
+    progress_tick();
+    if (!stop.empty()) throw StopEvaluations{stop};
+    return out;
+  }
+
+  double violation(const CandidateResult& c) const override {
+    double v = std::max(0.0, throughput_g(c));
+    for (const auto& r : s_.rules) v += std::max(0.0, r.value(c.x) / rule_scale(r));
+    for (const auto& [k, g] : c.constraints) v += std::max(0.0, g);
+    return v;
+  }
+  RunResult& result() override { return res_; }
 
   /// Alternating projection onto the violated design rules and the box,
   /// then snapped to the grid.
@@ -299,6 +362,8 @@ class Driver {
       f = c.mean;
       worst_ok_ = std::max(worst_ok_, std::abs(f));
     }
+    for (const auto& [k, g] : c.constraints)  // the model's own constraints: always a penalty
+      if (g > 0) f += s_.optimizer.penalty_weight * scale() * (g + g * g);
     if (penalty_) {
       double p = 0;
       const double gt = throughput_g(c);
@@ -340,7 +405,7 @@ class Driver {
     if (error_) return dflt;
     try {
       return f();
-    } catch (const StopRun&) {
+    } catch (const StopEvaluations&) {
       nlopt_force_stop(opt_handle_);
       return fail_value();
     } catch (...) {
@@ -455,14 +520,20 @@ class Driver {
     const auto start = start_point(s_);
     for (std::size_t i = 0; i < n; ++i) x[i] = start.at(s_.variables[i].name);
     const std::string& alg = s_.optimizer.algorithm;
-    const bool polish = is_global(alg) && s_.optimizer.polish;
+    const bool polish = is_global(alg) && s_.optimizer.polish && !is_multi_objective_algorithm(alg);
     nlopt_srand(s_.seed);
     if (polish) {
       // The split comes from the study's max_evals, not --max-evals, so a
       // capped run and its continuation follow the same path.
       phase_limit_ = std::max(1, static_cast<int>(std::lround(s_.optimizer.max_evals * (1.0 - s_.optimizer.polish_fraction))));
     }
-    nlopt_result rc = run_nlopt(alg, x, s_.optimizer.initial_step);
+    const bool pagmo = is_pagmo_algorithm(alg);
+    nlopt_result rc = NLOPT_SUCCESS;
+    std::string why;
+    if (pagmo)
+      why = run_population(s_, *this);
+    else
+      rc = run_nlopt(alg, x, s_.optimizer.initial_step);
     if (polish && !stopped_) {
       phase_over_ = false;
       phase_limit_ = 1 << 30;
@@ -474,6 +545,7 @@ class Driver {
       }
     }
     res_.stop_reason = stopped_ ? stop_why_ : result_text(rc);
+    if (pagmo && !stopped_) res_.stop_reason = polish ? why + "; polish: " + result_text(rc) : why;
     if (rc < 0 && rc != NLOPT_FORCED_STOP && rc != NLOPT_ROUNDOFF_LIMITED)
       res_.warnings.push_back("NLopt returned " + result_text(rc));
     prog.finish(res_.stop_reason);

@@ -56,6 +56,20 @@ struct CandidateResult {
   bool feasible = false;            ///< ok, rules hold, throughput constraint holds
   std::string error;
   std::string label;                ///< sweep: "base", "a0=4", "case 7"
+  std::map<std::string, double> objectives;   ///< optimizer.objectives by name: means over ok replicates
+  std::map<std::string, double> constraints;  ///< the model's constraint values (g <= 0 holds): means
+  int generation = -1;              ///< pagmo: generation that first requested it (0: initial)
+};
+
+/// What a pagmo run adds (optimize/population.hpp).
+struct PopulationResult {
+  bool used = false;
+  bool multi_objective = false;
+  int generations = 0;                 ///< generations evaluated after the initial one
+  std::vector<double> hv_reference;    ///< minimised form
+  std::vector<double> hv_history;      ///< per generation (index 0: initial population)
+  std::vector<double> best_history;    ///< one objective: best feasible value per generation
+  std::vector<int> evaluations_history;  ///< distinct points evaluated after each generation
 };
 
 struct RunResult {
@@ -77,6 +91,8 @@ struct RunResult {
   int history_repaired = 0;
   std::vector<std::string> warnings;
   bool is_worker = false;           ///< this rank only served evaluations
+  PopulationResult population;
+  int points_evaluated = 0;         ///< distinct design points sent to the model (the budget's unit)
 };
 
 /// "a0=3 b0=2" (names in order, 6 significant digits), for logs and summaries.

@@ -181,9 +181,82 @@ const Variable* Study::variable(const std::string& n) const {
 
 const std::vector<std::string>& known_algorithms() {
   static const std::vector<std::string> a{"LN_COBYLA",   "LN_BOBYQA",  "LN_SBPLX", "LN_NELDERMEAD",
-                                          "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS"};
+                                          "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "G_MLSL_LDS",
+                                          "pagmo:nsga2", "pagmo:pso_gen", "pagmo:gaco"};
   return a;
 }
+
+bool is_pagmo_algorithm(const std::string& name) { return name.rfind("pagmo:", 0) == 0; }
+bool is_multi_objective_algorithm(const std::string& name) { return name == "pagmo:nsga2"; }
+
+namespace {
+
+/// optimizer.population / generations / objectives / hv_reference: the
+/// pagmo rules, and the objectives checked against what the model reports.
+void resolve_population_settings(Study& s, KeyChecker& ok, const Evaluator& ev) {
+  auto& o = s.optimizer;
+  const bool pagmo = is_pagmo_algorithm(o.algorithm);
+  if (pagmo) {
+    const std::string alg = o.algorithm;
+    if (o.population == 0) o.population = alg == "pagmo:nsga2" ? 40 : 20;
+    if (alg == "pagmo:nsga2")
+      require(o.population >= 5 && o.population % 4 == 0, "optimizer.population", o.population,
+              "pagmo:nsga2 needs a population >= 5 and a multiple of 4");
+    else
+      require(o.population >= 2, "optimizer.population", o.population, alg + " needs a population >= 2");
+  }
+  o.generations = static_cast<int>(ok.integer("generations", 0));
+  require(o.generations >= 0, "optimizer.generations", o.generations, "must be >= 0 (0: from max_evals)");
+  if (pagmo && o.generations == 0) o.generations = std::max(1, o.max_evals / o.population - 1);
+  std::vector<std::string> known{"wear"};
+  if (ev.has_throughput()) known.push_back("throughput_ratio");
+  for (const auto& n : ev.objective_names()) known.push_back(n);
+  std::vector<std::string> names;
+  if (const toml::node* n = ok.get("objectives")) {
+    const toml::array* a = n->as_array();
+    if (!a || a->empty()) throw bad_value("optimizer.objectives", toml_text(n), "must be a non-empty array of names");
+    for (const auto& e : *a) {
+      auto v = e.value<std::string>();
+      if (!v || !e.is_string()) throw bad_value("optimizer.objectives", toml_text(n), "must be an array of strings");
+      names.push_back(*v);
+    }
+  } else if (!ev.objective_names().empty() && s.objective == "expression") {
+    names = ev.objective_names();
+  } else {
+    names = {"wear"};
+  }
+  o.objectives.clear();
+  for (const auto& text : names) {
+    ObjectiveSpec spec;
+    spec.name = text;
+    if (text.rfind("max:", 0) == 0 || text.rfind("min:", 0) == 0) {
+      spec.name = text.substr(4);
+      spec.maximise = text[1] == 'a';
+    } else {
+      spec.maximise = text == "throughput_ratio";
+    }
+    require(std::find(known.begin(), known.end(), spec.name) != known.end(), "optimizer.objectives", text,
+            fmt::format("unknown objective for {} (known: {}; prefix max: or min: to choose the sense)", s.objective,
+                        fmt::join(known, ", ")));
+    for (const auto& other : o.objectives)
+      require(other.name != spec.name, "optimizer.objectives", text, "names an objective twice");
+    o.objectives.push_back(spec);
+  }
+  const std::size_t m = o.objectives.size();
+  if (is_multi_objective_algorithm(o.algorithm))
+    require(m >= 2, "optimizer.algorithm", o.algorithm,
+            fmt::format("is multi-objective but the study has {} objective ({}): give optimizer.objectives two or more",
+                        m, o.objectives.front().text()));
+  else
+    require(m == 1, "optimizer.algorithm", o.algorithm,
+            fmt::format("optimises one objective but the study has {} (optimizer.objectives): use pagmo:nsga2", m));
+  o.hv_reference = ok.numbers("hv_reference", {});
+  if (!o.hv_reference.empty())
+    require(o.hv_reference.size() == m, "optimizer.hv_reference", fmt::format("{}", o.hv_reference),
+            fmt::format("needs one entry per objective ({})", m));
+}
+
+}  // namespace
 
 Study load_study(const std::filesystem::path& file, const std::string& command) {
   toml::table t;
@@ -366,10 +439,11 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
   require(o.initial_step > 0 && o.initial_step <= 1, "optimizer.initial_step", o.initial_step, "fraction of the range, in (0, 1]");
   o.population = static_cast<int>(ok.integer("population", 0));
   require(o.population >= 0, "optimizer.population", o.population, "must be >= 0");
-  ok.finish();
 
   // The study's own sanity: the objective and its keys, allowed variables.
-  (void)make_study_evaluator(s);
+  const auto ev = make_study_evaluator(s);
+  if (command == "optimize") resolve_population_settings(s, ok, *ev);
+  ok.finish();
   if (command == "optimize") (void)start_point(s);
   return s;
 }
@@ -548,7 +622,15 @@ toml::table resolved_toml(const Study& s) {
                                       {"polish", o.polish}, {"polish_fraction", o.polish_fraction}, {"penalty_weight", o.penalty_weight},
                                       {"max_evals", o.max_evals}, {"max_time_s", o.max_time_s}, {"xtol_rel", o.xtol_rel},
                                       {"ftol_rel", o.ftol_rel}, {"ftol_abs", o.ftol_abs}, {"initial_step", o.initial_step},
-                                      {"population", o.population}});
+                                      {"population", o.population}, {"generations", o.generations}});
+  if (s.command == "optimize") {
+    toml::array objs, ref;
+    for (const auto& spec : o.objectives) objs.push_back(spec.text());
+    for (double v : o.hv_reference) ref.push_back(v);
+    auto* ot = t["optimizer"].as_table();
+    ot->insert("objectives", objs);
+    if (!ref.empty()) ot->insert("hv_reference", ref);
+  }
   if (s.command == "sweep") {
     toml::table base, levels;
     for (const auto& [k, v] : s.sweep.base) base.insert(k, v);

@@ -16,7 +16,9 @@
 //                 constraint_handling ("auto" | "auglag" | "penalty"),
 //                 penalty_weight (1e3), max_evals (200), max_time_s (0 = none),
 //                 xtol_rel (1e-4), ftol_rel (0), ftol_abs (0),
-//                 initial_step (0.1 of the range), population (0 = NLopt default)
+//                 initial_step (0.1 of the range), population (0 = NLopt default),
+//                 generations, objectives, hv_reference   -- pagmo: see
+//                 optimize/population.hpp and docs/optimize-population.md
 //   [sweep]       mode ("oat" | "factorial"), [sweep.base] NAME = value,
 //                 [sweep.levels] NAME = [v1, v2, ...]            -- sweep
 #include <cstdint>
@@ -64,6 +66,18 @@ struct NoiseSettings {
   int reevaluate_replicates = 0;
 };
 
+/// One objective of a (multi-objective) study: "wear" (the model's
+/// objective), "throughput_ratio" (throughput / smooth throughput), or a
+/// name the model reports (Evaluator::objective_names(): holdup,
+/// exit_speed, an expression study's f1, f2, ...).  Written "max:NAME" /
+/// "min:NAME"; without a prefix throughput_ratio is maximised, all others
+/// minimised.
+struct ObjectiveSpec {
+  std::string name;
+  bool maximise = false;
+  std::string text() const { return (maximise ? "max:" : "min:") + name; }
+};
+
 struct OptimizerSettings {
   std::string algorithm = "LN_COBYLA";
   std::string local_algorithm = "LN_COBYLA";  ///< MLSL's local search and the polish
@@ -75,7 +89,10 @@ struct OptimizerSettings {
   double max_time_s = 0;
   double xtol_rel = 1e-4, ftol_rel = 0, ftol_abs = 0;
   double initial_step = 0.1;
-  int population = 0;
+  int population = 0;  ///< NLopt: its population; pagmo: individuals per generation (0: algorithm default)
+  int generations = 0;  ///< pagmo: generations after the initial population (0: from max_evals)
+  std::vector<ObjectiveSpec> objectives;  ///< resolved: never empty for optimize
+  std::vector<double> hv_reference;       ///< hypervolume reference point (empty: from the first generation)
 };
 
 struct SweepSettings {
@@ -105,6 +122,10 @@ struct Study {
 
 /// Algorithm names accepted in optimizer.algorithm / local_algorithm.
 const std::vector<std::string>& known_algorithms();
+/// "pagmo:..." algorithms (population based, batch evaluated).
+bool is_pagmo_algorithm(const std::string& name);
+/// Algorithms that optimise several objectives at once (pagmo:nsga2).
+bool is_multi_objective_algorithm(const std::string& name);
 
 /// Reads and validates a study for `command` ("optimize" | "sweep").
 /// Throws InputError naming key, value and rule.  Does not evaluate.

@@ -7,6 +7,8 @@ PKGS=(
   libcgal-dev            # surface meshes, polygon-mesh processing, AABB trees
   libopenvdb-dev libboost-iostreams-dev libtbb-dev   # level-set union of bumps
   libnlopt-cxx-dev       # optimisation algorithms
+  libpagmo-dev           # population / multi-objective optimisers (NSGA-II, pso_gen, gaco), hypervolume
+  libmuparser-dev        # expression objectives and constraints (objective = "expression")
   libeigen3-dev          # small dense linear algebra
   libopenmpi-dev openmpi-bin   # distributed sweeps
   libtomlplusplus-dev    # study/design files

@@ -1,0 +1,193 @@
+// Output files of a multi-objective (pagmo) run: the non-dominated set as
+// pareto.csv, one TOML (+ STL) per front point, pareto.png and the
+// hypervolume convergence plot.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "design/util/atomic_file.hpp"
+#include "design/util/gnuplot.hpp"
+#include "optimize/population.hpp"
+
+namespace bionicwear::opt {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : std::string(); }
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+double value_of(const CandidateResult& c, const std::string& name) {
+  const auto it = c.objectives.find(name);
+  return it == c.objectives.end() ? NAN : it->second;
+}
+
+/// Front sorted by the first objective (minimised form).
+std::vector<int> sorted_front(const Study& s, const RunResult& r) {
+  auto front = pareto_front(s, r);
+  std::stable_sort(front.begin(), front.end(), [&](int a, int b) {
+    return minimised_objectives(s, r.candidates[static_cast<std::size_t>(a)])[0] <
+           minimised_objectives(s, r.candidates[static_cast<std::size_t>(b)])[0];
+  });
+  return front;
+}
+
+/// The candidate at the study's start design (every variable has start), or nullptr.
+const CandidateResult* start_of(const Study& s, const RunResult& r) {
+  for (const auto& v : s.variables)
+    if (!v.start) return nullptr;
+  for (const auto& c : r.candidates) {
+    bool same = c.n_ok > 0;
+    for (const auto& v : s.variables)
+      same = same && std::abs(c.x.at(v.name) - *v.start) <= std::max(0.5 * v.grid(), 1e-9 * std::max(1.0, std::abs(*v.start)));
+    if (same) return &c;
+  }
+  return nullptr;
+}
+
+void plots(const Study& s, RunResult& r, const fs::path& dir, const std::vector<int>& front) {
+  const auto& objs = s.optimizer.objectives;
+  // y: the first objective (as wear reduction % when it is the wear and a
+  // baseline exists), x: the second.
+  const bool reduction = objs[0].name == "wear" && std::isfinite(r.baseline_objective) && r.baseline_objective != 0;
+  auto y_of = [&](const CandidateResult& c) {
+    const double v = value_of(c, objs[0].name);
+    return reduction ? 100.0 * (r.baseline_objective - v) / r.baseline_objective : v;
+  };
+  std::ostringstream d;
+  d << "# " << objs[1].name << " " << (reduction ? "wear_reduction_pct" : objs[0].name) << " (front)\n";
+  for (int i : front) {
+    const auto& c = r.candidates[static_cast<std::size_t>(i)];
+    d << value_of(c, objs[1].name) << ' ' << y_of(c) << '\n';
+  }
+  d << "\n\n# all feasible points\n";
+  for (const auto& c : r.candidates)
+    if (c.feasible) d << value_of(c, objs[1].name) << ' ' << y_of(c) << '\n';
+  d << "\n\n# start design\n";
+  if (const CandidateResult* st = start_of(s, r)) d << value_of(*st, objs[1].name) << ' ' << y_of(*st) << '\n';
+  else d << "NaN NaN\n";
+  write_file_atomic(dir / "pareto.dat", d.str());
+  const std::string gp = fmt::format(
+      "set terminal pngcairo size 900,650 noenhanced\nset output 'pareto.png.tmp'\n"
+      "set title '{}: non-dominated set ({} points)'\nset xlabel '{}{}'\nset ylabel '{}'\nset grid\nset key best\n"
+      "plot 'pareto.dat' index 1 using 1:2 with points pt 7 ps 0.4 lc rgb '#aaaaaa' title 'feasible points', \\\n"
+      "     '' index 0 using 1:2 with linespoints pt 7 ps 0.9 lc rgb 'red' title 'non-dominated', \\\n"
+      "     '' index 2 using 1:2 with points pt 3 ps 3 lw 2 lc rgb 'blue' title 'start design'\n",
+      s.name, front.size(), objs[1].name, objs[1].maximise ? " (maximised)" : "",
+      reduction ? std::string("wear reduction vs smooth (%)") : objs[0].name + (objs[0].maximise ? " (maximised)" : ""));
+  write_file_atomic(dir / "pareto.gp", gp);
+  std::ostringstream h;
+  h << "# generation hypervolume points_evaluated\n";
+  for (std::size_t g = 0; g < r.population.hv_history.size(); ++g)
+    h << g << ' ' << num(r.population.hv_history[g]) << ' '
+      << (g < r.population.evaluations_history.size() ? r.population.evaluations_history[g] : 0) << '\n';
+  write_file_atomic(dir / "hypervolume.dat", h.str());
+  write_file_atomic(dir / "hypervolume.gp",
+                    fmt::format("set terminal pngcairo size 900,600 noenhanced\nset output 'hypervolume.png.tmp'\n"
+                                "set title '{}: hypervolume per generation'\nset xlabel 'generation'\n"
+                                "set ylabel 'hypervolume'\nset grid\n"
+                                "plot 'hypervolume.dat' using 1:2 with linespoints pt 7 title 'non-dominated set so far'\n",
+                                s.name));
+  for (const char* sc : {"pareto", "hypervolume"}) {
+    std::string warning;
+    if (!run_gnuplot_file(dir, std::string(sc) + ".gp", &warning)) r.warnings.push_back(warning);
+    std::error_code ec;
+    const fs::path png = dir / (std::string(sc) + ".png");
+    if (fs::exists(png.string() + ".tmp")) fs::rename(png.string() + ".tmp", png, ec);
+  }
+}
+
+}  // namespace
+
+void add_population_summary(const Study& s, const RunResult& r, nlohmann::json& j) {
+  if (!r.population.used) return;
+  const auto& p = r.population;
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& o : s.optimizer.objectives) names.push_back(o.text());
+  j["objectives"] = names;
+  j["population"] = s.optimizer.population;
+  j["generations"] = p.generations;
+  j["evaluations_history"] = p.evaluations_history;
+  if (!p.multi_objective) {
+    nlohmann::json b = nlohmann::json::array();
+    for (double v : p.best_history) b.push_back(jnum(v));
+    j["best_history"] = b;
+    return;
+  }
+  nlohmann::json hv = nlohmann::json::array();
+  for (double v : p.hv_history) hv.push_back(jnum(v));
+  j["hypervolume_history"] = hv;
+  j["hypervolume"] = p.hv_history.empty() ? nlohmann::json(nullptr) : jnum(p.hv_history.back());
+  j["hv_reference"] = p.hv_reference;
+  j["hv_reference_source"] = s.optimizer.hv_reference.empty() ? "initial generation: max + 0.1 (max - min)"
+                                                               : "optimizer.hv_reference";
+  nlohmann::json front = nlohmann::json::array();
+  for (int i : sorted_front(s, r)) {
+    const auto& c = r.candidates[static_cast<std::size_t>(i)];
+    front.push_back({{"order", c.order}, {"x", c.x}, {"objectives", c.objectives}});
+  }
+  j["pareto_front"] = front;
+}
+
+std::string write_population_outputs(const Study& s, RunResult& r, Evaluator& ev, const fs::path& dir, bool with_plots) {
+  if (!r.population.used || !r.population.multi_objective) return {};
+  const auto front = sorted_front(s, r);
+  std::ostringstream csv;
+  for (const auto& v : s.variables) csv << v.name << ',';
+  for (std::size_t o = 0; o < s.optimizer.objectives.size(); ++o)
+    csv << s.optimizer.objectives[o].name << (o + 1 < s.optimizer.objectives.size() ? "," : "\n");
+  const auto exporter = ev.design_export();
+  fs::create_directories(dir / "front");
+  int k = 0;
+  for (int i : front) {
+    const auto& c = r.candidates[static_cast<std::size_t>(i)];
+    for (const auto& v : s.variables) csv << num(c.x.at(v.name)) << ',';
+    for (std::size_t o = 0; o < s.optimizer.objectives.size(); ++o)
+      csv << num(value_of(c, s.optimizer.objectives[o].name)) << (o + 1 < s.optimizer.objectives.size() ? "," : "\n");
+    toml::table t = resolved_toml(s), b, x, ob;
+    for (const auto& [n, v] : c.x) x.insert(n, v);
+    for (const auto& [n, v] : c.objectives) ob.insert(n, v);
+    b.insert("x", x);
+    b.insert("objectives", ob);
+    b.insert("objective", c.mean);
+    t.insert("best", b);
+    const std::string stem = fmt::format("front/point_{:03d}", k++);
+    std::ostringstream o;
+    o << "# bionicwear: one point of the non-dominated set ([best]); the other tables the resolved study.\n" << t << "\n";
+    write_file_atomic(dir / (stem + ".toml"), o.str());
+    if (exporter) {
+      try {
+        exporter(Candidate{c.x}, dir / (stem + ".stl"));
+      } catch (const std::exception& e) {
+        r.warnings.push_back(fmt::format("{}.stl not written: {}", stem, e.what()));
+      }
+    }
+  }
+  write_file_atomic(dir / "pareto.csv", csv.str());
+  if (with_plots) plots(s, r, dir, front);
+  std::ostringstream md;
+  md << "## Non-dominated set\n\n" << front.size() << " points (pareto.csv, front/point_NNN.toml"
+     << (exporter ? " and .stl" : "") << "). Hypervolume "
+     << (r.population.hv_history.empty() ? std::string("n/a") : fmt::format("{:.6g}", r.population.hv_history.back()))
+     << " after " << r.population.generations << " generation(s), reference point ["
+     << fmt::format("{}", fmt::join(r.population.hv_reference, ", ")) << "] (minimised form).\n\n|";
+  for (const auto& v : s.variables) md << ' ' << v.name << " |";
+  for (const auto& o : s.optimizer.objectives) md << ' ' << o.text() << " |";
+  md << "\n|";
+  for (std::size_t i = 0; i < s.variables.size() + s.optimizer.objectives.size(); ++i) md << "---|";
+  md << "\n";
+  for (int i : front) {
+    const auto& c = r.candidates[static_cast<std::size_t>(i)];
+    md << '|';
+    for (const auto& v : s.variables) md << fmt::format(" {:.6g} |", c.x.at(v.name));
+    for (const auto& o : s.optimizer.objectives) md << fmt::format(" {:.6g} |", value_of(c, o.name));
+    md << "\n";
+  }
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace bionicwear::opt
