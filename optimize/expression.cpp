@@ -166,10 +166,13 @@ std::unique_ptr<Evaluator> make_expression_evaluator(const ObjectiveConfig& cfg)
       else
         g.emplace_back(n, split_constraint(key, text));
     }
-  require(!f.empty(), "objective.f1", "(missing)", "an expression objective names at least f1 = \"...\"");
   auto by_number = [](const auto& a, const auto& b) { return a.first < b.first; };
   std::sort(f.begin(), f.end(), by_number);
   std::sort(g.begin(), g.end(), by_number);
+  for (std::size_t i = 0; i < f.size(); ++i)
+    require(f[i].first == static_cast<int>(i + 1), fmt::format("objective.f{}", i + 1), "(missing)",
+            fmt::format("objectives are numbered f1, f2, ... without gaps (found {})", f[i].second.key));
+  require(!f.empty(), "objective.f1", "(missing)", "an expression objective names at least f1 = \"...\"");
   std::vector<Expr> fe, ge;
   for (auto& [n, e] : f) fe.push_back(e);
   for (auto& [n, e] : g) ge.push_back(e);

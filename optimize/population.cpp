@@ -299,7 +299,7 @@ std::vector<ActiveConstraint> active_constraints(const Study& s, const std::map<
       scale += std::abs(c) * std::max(v ? std::max(v->grid(), 1e-6 * (v->upper - v->lower)) : 1e-6, 1e-12);
     }
     const double g = r.value(x);
-    if (g <= 0 && g >= -scale)
+    if (g <= 1e-9 && g >= -scale)
       out.push_back({r.text, fmt::format("design rule \"{}\" holds with equality (within a grid step): relaxing it "
                                          "may lower the objective",
                                          r.text)});
