@@ -86,6 +86,14 @@ class Evaluator {
   /// (selectable in optimizer.objectives besides "wear" and
   /// "throughput_ratio").  The expression objective's default objectives.
   virtual std::vector<std::string> objective_names() const { return {}; }
+  /// Value of objective `name` (one of objective_names()) in an evaluation
+  /// of this model; the default reads Evaluation::objectives.  A model may
+  /// compute it from Evaluation::extra instead, so histories written before
+  /// it named the objective still serve from the cache.  NaN when missing.
+  virtual double named_objective(const Evaluation& e, const std::string& name) const {
+    const auto it = e.objectives.find(name);
+    return it == e.objectives.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
+  }
   /// STL export of a design, or an empty function.
   virtual DesignExport design_export() const { return {}; }
 };

@@ -99,12 +99,8 @@ class Driver final : public PopulationHooks {
       tp.push_back(rec->eval.throughput);
       fstd = std::max(fstd, rec->eval.objective_std);
       tstd = std::max(tstd, rec->eval.throughput_std);
-      for (const auto& spec : s_.optimizer.objectives) {
-        const auto it = rec->eval.objectives.find(spec.name);
-        osum[spec.name] += spec.name == "wear" ? rec->eval.objective
-                           : it != rec->eval.objectives.end() ? it->second
-                                                              : NAN;
-      }
+      for (const auto& spec : s_.optimizer.objectives)
+        osum[spec.name] += spec.name == "wear" ? rec->eval.objective : ev_.named_objective(rec->eval, spec.name);
       for (const auto& [g, v] : rec->eval.constraints) gsum[g] += v;
     }
     c.evaluated = true;

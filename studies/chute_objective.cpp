@@ -58,6 +58,19 @@ class ChuteEvaluator : public opt::Evaluator {
                        kVersionForKey());
   }
   bool needs_feasible_design() const override { return true; }
+  /// Objectives for pagmo:nsga2 besides "wear" and "throughput_ratio":
+  /// hold-up (window mean mass in the chute, kg, full width) and the speed
+  /// at the exit of the curved zone (m/s), read from the case's numbers.
+  std::vector<std::string> objective_names() const override { return {"holdup", "exit_speed"}; }
+  double named_objective(const opt::Evaluation& e, const std::string& name) const override {
+    auto num = [&](const char* k) {
+      const auto it = e.extra.find(k);
+      return it != e.extra.end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
+    };
+    if (name == "holdup") return num("holdup_kg") * num("scale_to_full");
+    if (name == "exit_speed") return num("curved_speed_out_m_s");
+    return opt::Evaluator::named_objective(e, name);
+  }
   std::vector<std::string> allowed_variables() const override {
     if (abrasive_) return {"a0", "b0", "c0", "d0"};
     return {"e0", "f0", "g0", "h0", "i0", "j0"};

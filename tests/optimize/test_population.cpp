@@ -430,3 +430,34 @@ max_evals = 400
   EXPECT_EQ(j["active_bounds"], nlohmann::json::parse(R"(["x1 >= x2"])")) << j["best"]["x"];
   fs::remove_all(base);
 }
+
+// ------------------------------------------------------ chute objectives ----
+namespace bionicwear::studies {
+void register_chute_objectives();
+}
+
+TEST(Population, ChuteStudyChoosesWearHoldupAndExitSpeed) {
+  studies::register_chute_objectives();
+  const Study s = load_study(source("studies/opt_abrasive_nsga2.toml"), "optimize");
+  ASSERT_EQ(s.optimizer.objectives.size(), 2u);
+  EXPECT_EQ(s.optimizer.objectives[1].name, "holdup");
+  auto ev = make_study_evaluator(s);
+  Evaluation e;
+  e.extra = {{"holdup_kg", 2.0}, {"scale_to_full", 10.0}, {"curved_speed_out_m_s", 3.5}};
+  EXPECT_DOUBLE_EQ(ev->named_objective(e, "holdup"), 20.0);  // from extra: older histories serve too
+  EXPECT_DOUBLE_EQ(ev->named_objective(e, "exit_speed"), 3.5);
+  std::string text = read_text(source("studies/opt_abrasive_nsga2.toml"));
+  text.replace(text.find("[\"wear\", \"holdup\"]"), 18, "[\"wear\", \"max:exit_speed\", \"throughput_ratio\"]");
+  const Study s3 = parse_study(toml::parse(text), source("studies/opt_abrasive_nsga2.toml"), "optimize");
+  EXPECT_TRUE(s3.optimizer.objectives[1].maximise);
+  EXPECT_TRUE(s3.optimizer.objectives[2].maximise);
+  text.replace(text.find("\"throughput_ratio\""), 18, "\"zone9_speed\"");
+  try {
+    parse_study(toml::parse(text), source("studies/opt_abrasive_nsga2.toml"), "optimize");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& err) {
+    const std::string msg = err.what();
+    EXPECT_NE(msg.find("optimizer.objectives = zone9_speed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("holdup, exit_speed"), std::string::npos) << msg;
+  }
+}
