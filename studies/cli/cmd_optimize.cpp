@@ -59,11 +59,14 @@ void run_study_command(const std::string& command, const OptimizeArgs& a) {
   } else {
     fmt::print("best: none feasible\n");
   }
+  if (r.population.multi_objective && !r.population.hv_history.empty())
+    fmt::print("non-dominated set: pareto.csv, hypervolume {:.6g} after {} generation(s)\n", r.population.hv_history.back(),
+               r.population.generations);
   fmt::print("results in {}\n", a.out);
 }
 
 void add_optimize_command(CLI::App& app) {
-  auto* sub = app.add_subcommand("optimize", "NLopt optimisation of a study's variables under the throughput constraint");
+  auto* sub = app.add_subcommand("optimize", "NLopt or pagmo (population, multi-objective) optimisation of a study's variables under the throughput constraint");
   auto args = std::make_shared<OptimizeArgs>();
   add_study_run_options(sub, *args);
   sub->callback([args] { run_study_command("optimize", *args); });
