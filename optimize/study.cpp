@@ -442,7 +442,11 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
 
   // The study's own sanity: the objective and its keys, allowed variables.
   const auto ev = make_study_evaluator(s);
-  if (command == "optimize") resolve_population_settings(s, ok, *ev);
+  if (command == "optimize") {
+    resolve_population_settings(s, ok, *ev);
+  } else {
+    for (const char* k : {"generations", "objectives", "hv_reference"}) (void)ok.get(k);  // a file may serve both commands
+  }
   ok.finish();
   if (command == "optimize") (void)start_point(s);
   return s;
