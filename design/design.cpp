@@ -178,6 +178,7 @@ DesignParams design_from_toml(const toml::table& root, const std::string& source
     tx.enforce_rules = t.boolean("enforce_rules", tx.enforce_rules);
     tx.allow_overlap = t.boolean("allow_overlap", tx.allow_overlap);
     tx.d50_m = t.number("d50_mm", tx.d50_m / mm, mm);
+    tx.material = t.string("material", tx.material);
   }
   t.finish();
 
@@ -330,6 +331,7 @@ std::string design_to_toml(const DesignParams& p) {
                    "enforce_rules = {}\nallow_overlap = {}\nd50_mm = {:.12g}\n",
                    t.region, t.s_start_m * 1e3, t.s_end_m * 1e3, t.width_m * 1e3, t.margin_m * 1e3, t.enforce_rules,
                    t.allow_overlap, t.d50_m * 1e3);
+  if (t.model != TextureModel::none && !t.material.empty()) fmt::format_to(out, "material = \"{}\"\n", t.material);
   fmt::format_to(out, "\n[mesh]\nmax_edge_mm = {:.12g}\nchord_error_mm = {:.12g}\n", p.mesh.max_edge_m * 1e3,
                  p.mesh.chord_error_m * 1e3);
   return o;

@@ -86,6 +86,11 @@ struct TextureParams {
   double margin_m = 0.0005;               ///< clearance between bumps and the region border
   bool enforce_rules = true;              ///< the SPEC §2 design rules (switch off to explore)
   bool allow_overlap = false;             ///< permit overlapping bumps (height field = max)
+  /// Wall material of the texture elements, by name (a hardfacing, say);
+  /// empty: the plate's own.  The life study defines the names
+  /// ([materials.NAME]: alpha, eps_c, eps_d, density) and books the
+  /// elements' wear with them (thesis ch. 8, recommendation 5).
+  std::string material;
   double d50_m = 0.003;                   ///< median particle size for the rules
 };
 

@@ -234,6 +234,9 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"steps", steps},
           {"particle_steps", particle_steps},
           {"wall_s", wall_s},
+          {"wall_time_s", wall_s},
+          {"simulated_time_s", simulated_time_s},
+          {"warm_start", warm_start ? nlohmann::json("previous epoch's particle state") : nlohmann::json(nullptr)},
           {"particle_steps_per_s", wall_s > 0 ? particle_steps / wall_s : 0.0},
           {"rebuilds", rebuilds},
           {"wall_refreshes", wall_refreshes},
@@ -280,6 +283,8 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.steps = j["steps"];
   r.particle_steps = j["particle_steps"];
   r.wall_s = j["wall_s"];
+  r.simulated_time_s = j.value("simulated_time_s", 0.0);
+  r.warm_start = j.contains("warm_start") && !j["warm_start"].is_null();
   r.rebuilds = j.value("rebuilds", std::int64_t{0});
   r.wall_refreshes = j.value("wall_refreshes", std::int64_t{0});
   r.list_inserts = j.value("list_inserts", std::int64_t{0});
@@ -433,21 +438,35 @@ ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings&
 
 namespace {
 ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const OperatingPoint& op,
-                                    const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress);
+                                    const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress,
+                                    const WarmStart* warm);
 }  // namespace
 
 ChuteCaseResult run_chute_case(const design::DesignParams& params, const OperatingPoint& op,
                                const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress,
-                               const CaseRetryLog& on_retry) {
+                               const CaseRetryLog& on_retry, const WarmStart* warm) {
   return run_with_step_retries(
-      op.scenario, fid, [&](const FidelitySettings& f) { return run_chute_case_once(params, op, f, seed, progress); },
+      op.scenario, fid,
+      [&](const FidelitySettings& f) { return run_chute_case_once(params, op, f, seed, progress, warm); },
       kStepRetries, kStepRetryFactor, on_retry);
 }
 
 namespace {
 ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const OperatingPoint& op,
-                                    const FidelitySettings& fid, std::uint64_t seed, const CaseProgress& progress) {
+                                    const FidelitySettings& fid_in, std::uint64_t seed, const CaseProgress& progress,
+                                    const WarmStart* warm) {
   const auto t_start = std::chrono::steady_clock::now();
+  // A warm start measures a fixed window after its re-settle.
+  FidelitySettings fid = fid_in;
+  if (warm && warm->particles) {
+    require(warm->wall != nullptr, "warm start", "(incomplete)", "needs a wall");
+    require(warm->resettle_s >= 0, "life.resettle_s", warm->resettle_s, "must be >= 0 (s)");
+    require(fid.window_length_s > 0, "fidelity.window_length_s", fid.window_length_s, "must be > 0 (s)");
+    fid.steady_auto = false;
+    fid.window_begin_s = warm->resettle_s;
+    fid.window_end_s = warm->resettle_s + fid.window_length_s;
+    fid.sim_time_s = fid.window_end_s;
+  }
   require(fid.sim_time_s > 0, "fidelity.sim_time_s", fid.sim_time_s, "must be > 0 (s)");
   if (fid.steady_auto) {
     require(fid.window_length_s > 0 && fid.window_length_s < fid.sim_time_s, "fidelity.window_length_s",
@@ -488,7 +507,8 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   d = design::build_design(params);
   ChuteCaseResult res;
   res.seed = seed;
-  res.mesh = cached_wall_mesh(d, mo);
+  res.mesh = warm && warm->wall ? *warm->wall : cached_wall_mesh(d, mo);
+  res.warm_start = warm && warm->particles;
   const design::ChuteSurface& surf = d.surface;
   const double width = slice ? fid.slice_width_m : surf.params().bottom_width_m;
   res.scale_to_full = slice ? surf.params().bottom_width_m / fid.slice_width_m : 1.0;
@@ -531,6 +551,16 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   dem::System sys(mats, sp);
   sys.rng().seed(seed);
   sys.add_wall(dem::Wall("bottom", res.mesh, m_steel));
+  if (res.warm_start)
+    for (const auto& p : *warm->particles) {
+      dem::ParticleInit pi;
+      pi.position = {p.x[0], p.x[1], p.x[2]};
+      pi.velocity = {p.v[0], p.v[1], p.v[2]};
+      pi.omega = {p.w[0], p.w[1], p.w[2]};
+      pi.radius = p.r;
+      pi.material = m_ore;
+      sys.add_particle(pi);
+    }
 
   // --- factory, outlet sensor, sink -------------------------------------------
   const double th = op.first_contact_deg;
@@ -715,6 +745,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
       res.window_s = t - res.window_begin_s;
       res.outlet_rate_kg_s = (sys.sensor_mass(sensor) - outlet0) / res.window_s;
       res.tri_wear_m3.assign(nt, 0);
+      res.tri_archard_m3.assign(nt, 0);
+      res.tri_cutting_j.assign(nt, 0);
+      res.tri_deformation_j.assign(nt, 0);
       std::map<int, ZoneTotals> zt;
       for (size_t k = 0; k < nt; ++k) {
         auto& z = zt[tri_zone[k]];
@@ -735,6 +768,9 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
         res.deformation_j += dd;
         res.impact_mass_kg += mass;
         res.tri_wear_m3[k] = s3 ? da : mass / op.steel_density;
+        res.tri_archard_m3[k] = da;
+        res.tri_cutting_j[k] = dc;
+        res.tri_deformation_j[k] = dd;
       }
       for (auto& [id, z] : zt) {
         z.normal_force_n /= res.window_s;
@@ -782,6 +818,12 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
       if (b.second > 0) res.max_depth_rate_m_s = std::max(res.max_depth_rate_m_s, b.first / b.second / res.window_s);
   }
   res.feed_rate_kg_s = feeder.inserted() / sys.time();
+  res.simulated_time_s = sys.time();
+  res.final_particles.resize(sys.size());
+  for (size_t i = 0; i < sys.size(); ++i) {
+    const Vec3 &x = sys.position(i), &v = sys.velocity(i), &w = sys.omega(i);
+    res.final_particles[i] = {{x[0], x[1], x[2]}, {v[0], v[1], v[2]}, {w[0], w[1], w[2]}, sys.radius(i)};
+  }
   res.rebuilds = sys.rebuild_count();
   res.wall_refreshes = sys.wall_refresh_count();
   res.list_inserts = sys.list_insert_count();

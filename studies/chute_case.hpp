@@ -166,6 +166,26 @@ struct StepRetry {
   std::string error;  ///< what the DEM reported
 };
 
+/// One particle of a case's state (metres, m/s, rad/s): what a warm start
+/// continues from.
+struct CaseParticle {
+  std::array<double, 3> x{}, v{}, w{};
+  double r = 0;
+};
+
+/// A case on a given wall (the life study's worn walls), optionally
+/// continuing from a stored particle state (a warm start: the particles
+/// where the last window left them).  Warm, the stream keeps flowing: the
+/// factory feeds from t = 0 as usual, the particles settle on the new wall
+/// for `resettle_s`, then the window of `FidelitySettings::window_length_s`
+/// is measured (no steady-state search: the stream is steady already).
+/// Without particles the case fills from empty as usual, on this wall.
+struct WarmStart {
+  const mesher::WallMesh* wall = nullptr;            ///< the wall (with surface_coords and zones)
+  const std::vector<CaseParticle>* particles = nullptr;  ///< null: fill from empty
+  double resettle_s = 0.05;
+};
+
 struct ChuteCaseResult {
   std::vector<ZoneTotals> zones;        ///< by zone (impact, curved, outlet, sides, texture -> by s)
   double window_s = 0;
@@ -188,6 +208,9 @@ struct ChuteCaseResult {
   std::vector<SeriesPoint> series;
   mesher::WallMesh mesh;                ///< the wall
   std::vector<double> tri_wear_m3;      ///< per triangle, window (abrasive: Archard; erosive: impact volume)
+  /// Per triangle over the window: Archard volume (m³), cutting and
+  /// deformation energy (J): what a region's own material turns into wear.
+  std::vector<double> tri_archard_m3, tri_cutting_j, tri_deformation_j;
   std::size_t max_particles = 0;
   /// Window means, sampled at every chunk end, of the DEM's per-step work:
   /// particles, pair-list entries and touching pairs, wall candidates
@@ -201,6 +224,9 @@ struct ChuteCaseResult {
   /// without a rebuild (the DEM's list work, docs/dem.md).
   std::int64_t rebuilds = 0, wall_refreshes = 0, list_inserts = 0, relists = 0, relisted = 0;
   std::uint64_t seed = 0;
+  double simulated_time_s = 0;          ///< DEM time simulated (a warm start: re-settle + window)
+  bool warm_start = false;              ///< continued from a stored particle state
+  std::vector<CaseParticle> final_particles;  ///< the state at the end (for the next warm start)
   double dt_s = 0;                      ///< the DEM step of the run kept
   std::vector<StepRetry> step_retries;  ///< the runs that blew up before it (reduced-step reruns)
   nlohmann::json to_json() const;       ///< without series and per-triangle data
@@ -264,6 +290,7 @@ ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings&
 /// the last rerun blows up too.
 ChuteCaseResult run_chute_case(const design::DesignParams& design, const OperatingPoint& op,
                                const FidelitySettings& fid, std::uint64_t seed,
-                               const CaseProgress& progress = {}, const CaseRetryLog& on_retry = {});
+                               const CaseProgress& progress = {}, const CaseRetryLog& on_retry = {},
+                               const WarmStart* warm = nullptr);
 
 }  // namespace bionicwear::studies

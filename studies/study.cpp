@@ -168,7 +168,8 @@ FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const desi
 }
 
 StudySpec study_from_toml_text(const std::string& text, const fs::path& base, const std::string& source,
-                               const std::optional<Fidelity>& fidelity_override) {
+                               const std::optional<Fidelity>& fidelity_override,
+                               const std::vector<std::string>& extra_sections) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -178,8 +179,12 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   }
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
-    if (key != "study" && key != "operating" && key != "fidelity")
-      throw bad_value(std::string(key), opt::toml_text(&v), "unknown section (known: study, operating, fidelity)");
+    const bool extra = std::find(extra_sections.begin(), extra_sections.end(), key) != extra_sections.end();
+    if (key != "study" && key != "operating" && key != "fidelity" && !extra) {
+      std::string known = "study, operating, fidelity";
+      for (const auto& e : extra_sections) known += ", " + e;
+      throw bad_value(std::string(key), opt::toml_text(&v), "unknown section (known: " + known + ")");
+    }
   }
   StudySpec s;
   KeyChecker st(root["study"].as_table(), "study");

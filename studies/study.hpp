@@ -52,9 +52,12 @@ struct StudySpec {
 /// file's folder.  `fidelity_override` (CLI --fidelity) replaces
 /// [study].fidelity.
 StudySpec load_study(const std::filesystem::path& path, const std::optional<Fidelity>& fidelity_override = {});
+/// `extra_sections`: further top-level tables the caller reads itself
+/// (the life study's [life] and [materials]).
 StudySpec study_from_toml_text(const std::string& text, const std::filesystem::path& base_dir,
                                const std::string& source,
-                               const std::optional<Fidelity>& fidelity_override = {});
+                               const std::optional<Fidelity>& fidelity_override = {},
+                               const std::vector<std::string>& extra_sections = {});
 
 /// Settings for one level (defaults + the study's overrides), sized for
 /// the design's texture period.

@@ -19,6 +19,7 @@ void add_study_command(CLI::App& app);
 void add_optimize_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_life_command(CLI::App& app);
 
 /// For subcommands owned by a later issue: prints "NAME: not yet available"
 /// and exits 3.

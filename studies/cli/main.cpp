@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   cli::add_optimize_command(app);
   cli::add_sweep_command(app);
   cli::add_bench_command(app);
+  cli::add_life_command(app);
   try {
     if (argc > 1 && argv[1][0] != '-') {
       std::string known;

@@ -34,6 +34,15 @@ std::string sweep(const std::string& levels, const std::string& extra = "") {
   return "[study]\nname = \"sw\"\nobjective = \"analytic:sphere\"\n" + extra + "\n[sweep]\n" + levels + "\n";
 }
 
+/// A life study of the smooth chute and one design, with extra [life] lines.
+std::string life(const std::string& life_lines, const std::string& study_lines = "",
+                 const std::string& design = "designs/abrasive_g2.toml", bool materials = true,
+                 const std::string& alpha = "1e-13") {
+  return "[study]\nname = \"l\"\nscenario = \"s3\"\nsmooth = \"" + source("studies/designs/loading_smooth.toml") +
+         "\"\ndesigns = [\"" + source("studies/" + design) + "\"]\n" + study_lines + "\n[life]\n" + life_lines + "\n" +
+         (materials ? "[materials.hardfacing]\nalpha_m2_N = " + alpha + "\n" : "");
+}
+
 std::vector<Case> cases() {
   const std::string q = "'" + kQuadratic + "'";
   return {
@@ -161,6 +170,25 @@ std::vector<Case> cases() {
        "sweep s.toml -o out", 2, {"sweep.base.x1"}},
       {"sweep_empty_levels", {{"s.toml", sweep("mode = \"factorial\"\n[sweep.levels]\nx1 = []")}},
        "sweep s.toml -o out", 2, {"sweep.levels.x1"}},
+      // -- life
+      {"life_fraction_zero", {{"s.toml", life("max_depth_step_fraction = 0")}}, "life s.toml -o out", 2,
+       {"life.max_depth_step_fraction", "(0, 1]"}},
+      {"life_fraction_above_one", {{"s.toml", life("max_depth_step_fraction = 1.5")}}, "life s.toml -o out", 2,
+       {"life.max_depth_step_fraction", "1.5"}},
+      {"life_liner_zero", {{"s.toml", life("", "liner_thickness_mm = 0")}}, "life s.toml -o out", 2,
+       {"study.liner_thickness_mm"}},
+      {"life_liner_below_texture", {{"s.toml", life("", "liner_thickness_mm = 1.5")}}, "life s.toml -o out", 2,
+       {"study.liner_thickness_mm", "1.5", "texture height"}},
+      {"life_unknown_texture_material", {{"s.toml", life("", "", "designs/abrasive_g2_hardfaced.toml", false)}},
+       "life s.toml -o out", 2, {"texture.material", "hardfacing", "unknown material"}},
+      {"life_service_time_zero", {{"s.toml", life("service_hours = 0")}}, "life s.toml -o out", 2,
+       {"life.service_hours", "must be > 0"}},
+      {"life_service_time_negative", {{"s.toml", life("service_hours = -5")}}, "life s.toml -o out", 2,
+       {"life.service_hours"}},
+      {"life_unknown_key", {{"s.toml", life("epochs = 3")}}, "life s.toml -o out", 2, {"life.epochs"}},
+      {"life_negative_max_epochs", {{"s.toml", life("")}}, "life s.toml -o out --max-epochs -1", 2, {"--max-epochs"}},
+      {"life_bad_material_alpha", {{"s.toml", life("", "", "designs/abrasive_g2_hardfaced.toml", true, "-1")}},
+       "life s.toml -o out", 2, {"materials.hardfacing.alpha_m2_N"}},
   };
 }
 
