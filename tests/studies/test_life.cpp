@@ -3,6 +3,7 @@
 // life by < 5 %), a texture wears flat before the plate wears through, a
 // service cap stops the run, and a killed run resumes to the same records.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -111,6 +112,8 @@ TEST(Life, HalvingTheStepFractionMovesTheLifeByUnderFivePercent) {
   const auto b = run_life_chain(d, settings(0.125), solid, 3e-3, exposure_model(), scratch("f125"), 400);
   ASSERT_TRUE(a.life_hours && b.life_hours);
   EXPECT_GT(b.epochs.size(), a.epochs.size());
+  std::printf("life at fraction 0.25: %.1f h in %zu epochs; at 0.125: %.1f h in %zu epochs\n", *a.life_hours,
+              a.epochs.size(), *b.life_hours, b.epochs.size());
   EXPECT_LT(std::abs(*a.life_hours / *b.life_hours - 1), 0.05) << *a.life_hours << " h vs " << *b.life_hours << " h";
   // Smooth: the rate is uniform, the life is thickness / rate exactly.
   const auto s = run_life_chain({"smooth", {}, std::nullopt}, settings(0.25), coupon(false), 3e-3,
