@@ -8,6 +8,9 @@
 #include "mesher/stl_io.hpp"
 #include "optimize/evaluator.hpp"
 #include "studies/chute_case.hpp"
+#include "studies/life.hpp"
+
+#include <unistd.h>
 
 namespace bionicwear::studies {
 namespace fs = std::filesystem;
@@ -35,8 +38,9 @@ class ChuteEvaluator : public opt::Evaluator {
     op_ = abrasive ? s3_operating_point() : s4_operating_point();
     level_ = fidelity_from_string(k.path("fidelity"), k.string("fidelity", "fast"));
     metric_ = k.string("metric", "volume");
-    if (metric_ != "volume" && metric_ != "rate")
-      throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate");
+    if (metric_ != "volume" && metric_ != "rate" && metric_ != "life_hours" && metric_ != "life_wear_m3")
+      throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate, life_hours, life_wear_m3");
+    if (is_life()) read_life_keys(k);
     fid_ = read_fidelity(k, op_.scenario, level_);
     for (const auto& v : cfg.variables) {
       const auto allowed = allowed_variables();
@@ -53,9 +57,14 @@ class ChuteEvaluator : public opt::Evaluator {
   opt::Evaluation evaluate_baseline(std::uint64_t seed, int) override { return run(smooth_, seed); }
 
   std::string key() const override {
-    return fmt::format("chute:{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_), metric_,
-                       fidelity_to_json(fid_.keys).dump(), fid_.slice_set, design::design_to_toml(base_),
-                       kVersionForKey());
+    std::string k = fmt::format("chute:{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_),
+                                metric_, fidelity_to_json(fid_.keys).dump(), fid_.slice_set,
+                                design::design_to_toml(base_), kVersionForKey());
+    if (is_life())
+      k += fmt::format("|life {} {} {} {} {} {} {}", liner_m_, life_.max_depth_step_fraction,
+                       life_.smooth_step_length_m, life_.standing_fraction, life_.resettle_s, life_.max_epochs,
+                       life_.service_hours);
+    return k;
   }
   bool needs_feasible_design() const override { return true; }
   /// Objectives for pagmo:nsga2 besides "wear" and "throughput_ratio":
@@ -91,12 +100,86 @@ class ChuteEvaluator : public opt::Evaluator {
  private:
   static std::string kVersionForKey() { return model_version(); }
 
+  bool is_life() const { return metric_ == "life_hours" || metric_ == "life_wear_m3"; }
+
+  /// The service-life keys of [objective] (docs/life.md): a life metric
+  /// runs each candidate's whole life (epochs of worn geometry).
+  void read_life_keys(opt::KeyChecker& k) {
+    liner_m_ = k.number("liner_thickness_mm", 6.0) * 1e-3;
+    life_.max_depth_step_fraction = k.number("max_depth_step_fraction", life_.max_depth_step_fraction);
+    life_.smooth_step_length_m = k.number("smooth_step_length_mm", 4.0) * 1e-3;
+    life_.standing_fraction = k.number("standing_fraction", 0.25);
+    life_.resettle_s = k.number("resettle_s", life_.resettle_s);
+    life_.max_epochs = static_cast<int>(k.integer("max_epochs", 40));
+    const double hours = k.number("service_hours", 0.0);
+    require(liner_m_ > 0, k.path("liner_thickness_mm"), liner_m_ * 1e3, "must be > 0 (mm)");
+    require(life_.max_depth_step_fraction > 0 && life_.max_depth_step_fraction <= 1, k.path("max_depth_step_fraction"),
+            life_.max_depth_step_fraction, "must lie in (0, 1]");
+    require(life_.smooth_step_length_m > 0, k.path("smooth_step_length_mm"), life_.smooth_step_length_m * 1e3,
+            "must be > 0 (mm)");
+    require(life_.standing_fraction > 0 && life_.standing_fraction < 1, k.path("standing_fraction"),
+            life_.standing_fraction, "must lie in (0, 1)");
+    require(life_.max_epochs >= 1, k.path("max_epochs"), life_.max_epochs, "must be >= 1");
+    if (metric_ == "life_wear_m3") {
+      require(hours > 0, k.path("service_hours"), hours, "life_wear_m3 needs the service time (h, > 0)");
+      life_.service_hours = hours;
+    }
+  }
+
+  /// A candidate's whole life in a scratch folder: life_hours is maximised
+  /// (the objective is minus it), life_wear_m3 is the wear volume over
+  /// service_hours (a design that wears through first fails).
+  opt::Evaluation run_life(const design::DesignParams& params, std::uint64_t seed, const FidelitySettings& f) {
+    design::DesignParams p = params;
+    p.chute.thickness_m = liner_m_;
+    const WallMaterial plate{"plate", op_.alpha_m2_n, op_.eps_c_j_kg, op_.eps_d_j_kg, op_.steel_density};
+    const fs::path tmp = fs::temp_directory_path() /
+                         fmt::format("bionicwear_life_{}_{}", ::getpid(), std::hash<std::string>{}(
+                                                                            design::design_to_toml(p) + std::to_string(seed)));
+    fs::remove_all(tmp);
+    opt::Evaluation e;
+    try {
+      const LifeResult r = run_life_chain({p.name.empty() ? "design" : p.name, p, std::nullopt}, life_,
+                                          liner_solid(p, liner_m_, f), liner_m_,
+                                          dem_epoch_model(p, op_, f, seed, life_.resettle_s, plate, std::nullopt), tmp,
+                                          life_.max_epochs);
+      double wear = 0;
+      for (const auto& ep : r.epochs) wear += ep.wear_rate_m3_s * ep.duration_hours * 3600;
+      e.extra = {{"life_hours", r.life_hours ? nlohmann::json(*r.life_hours) : nlohmann::json(nullptr)},
+                 {"epochs", r.epochs.size()},
+                 {"life_wear_m3", wear}};
+      if (!r.epochs.empty()) e.extra["first_epoch"] = r.epochs.front().case_result;
+      if (metric_ == "life_hours") {
+        e.ok = r.life_hours.has_value();
+        if (e.ok) {
+          e.objective = -*r.life_hours;
+          e.objectives["life_hours"] = *r.life_hours;
+        } else {
+          e.error = fmt::format("no wear-through within {} epochs", life_.max_epochs);
+        }
+      } else {
+        e.ok = !r.life_hours.has_value() || *r.life_hours >= life_.service_hours;
+        e.objective = wear;
+        e.objectives["life_wear_m3"] = wear;
+        if (!e.ok) e.error = fmt::format("worn through at {:.0f} h, before the service time", *r.life_hours);
+      }
+      const double outlet = r.epochs.empty() ? 0.0 : r.epochs.front().case_result.value("outlet_rate_kg_s", 0.0);
+      e.throughput = outlet * (r.epochs.empty() ? 1.0 : r.epochs.front().case_result.value("scale_to_full", 1.0));
+    } catch (...) {
+      fs::remove_all(tmp);
+      throw;
+    }
+    fs::remove_all(tmp);
+    return e;
+  }
+
   opt::Evaluation run(const design::DesignParams& p, std::uint64_t seed) {
     const double period = p.texture.model == design::TextureModel::abrasive ? p.texture.abrasive.d0_m
                           : p.texture.model == design::TextureModel::erosive ? p.texture.erosive.f0_m
                                                                               : (abrasive_ ? base_.texture.abrasive.d0_m
                                                                                            : base_.texture.erosive.f0_m);
     const FidelitySettings f = fid_.for_design(period);
+    if (is_life()) return run_life(p, seed, f);
     const ChuteCaseResult r = run_chute_case(p, op_, f, seed);
     opt::Evaluation e;
     double v = abrasive_ ? r.archard_m3 : r.impact_mass_kg / op_.steel_density;
@@ -116,6 +199,8 @@ class ChuteEvaluator : public opt::Evaluator {
   Fidelity level_ = Fidelity::fast;
   std::string metric_;
   FidelitySpec fid_;
+  LifeSettings life_;
+  double liner_m_ = 6e-3;
 };
 
 }  // namespace

@@ -134,8 +134,17 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const m
                           const EpochModel& model, const std::filesystem::path& out, int max_epochs,
                           const std::function<void(const std::string&)>& log = {});
 
-/// The closed liner solid a design's life runs on (the DEM wall is its top).
+/// The closed liner solid a design's life runs on (the DEM wall is its
+/// top): the design with a plate `liner_m` thick, meshed as the case `f`
+/// meshes its wall (slice or full width with sides).  Checked.
+mesher::WallMesh liner_solid(const design::DesignParams& p, double liner_m, const FidelitySettings& f);
 mesher::WallMesh life_solid(const LifeSpec& s, const LifeDesign& d);
+
+/// The DEM as an EpochModel: chute cases of `p` on the given wall (warm
+/// after the first epoch), each region's wear booked with its material.
+EpochModel dem_epoch_model(const design::DesignParams& p, const OperatingPoint& op, const FidelitySettings& fid,
+                           std::uint64_t seed, double resettle_s, const WallMaterial& plate,
+                           const std::optional<WallMaterial>& texture_material);
 
 /// Runs every design of `s` and writes summary.json, report.md and plots.
 nlohmann::json run_life_study(const LifeSpec& s, const std::filesystem::path& out, const LifeOptions& opts);

@@ -177,10 +177,9 @@ std::string report_md(const LifeSpec& s, const std::vector<LifeResult>& results,
 
 }  // namespace
 
-mesher::WallMesh life_solid(const LifeSpec& s, const LifeDesign& d) {
-  design::DesignParams p = d.params;
-  p.chute.thickness_m = s.study.liner_thickness_m;
-  const FidelitySettings f = resolve_fidelity(s.study, s.study.fidelity, p);
+mesher::WallMesh liner_solid(const design::DesignParams& params, double liner_m, const FidelitySettings& f) {
+  design::DesignParams p = params;
+  p.chute.thickness_m = liner_m;
   mesher::MeshOptions mo;
   mo.max_edge_m = f.max_edge_m;
   mo.chord_error_m = f.chord_error_m;
@@ -190,8 +189,38 @@ mesher::WallMesh life_solid(const LifeSpec& s, const LifeDesign& d) {
   const design::Design dd = design::build_design(p);
   mesher::WallMesh solid = mesher::build_solid(dd, mo);
   const mesher::SolidCheck chk = mesher::check_solid(solid);
-  if (!chk.ok()) throw SimulationError(fmt::format("{}: the liner solid failed its checks: {}", d.name, chk.problem));
+  if (!chk.ok()) throw SimulationError(fmt::format("{}: the liner solid failed its checks: {}", p.name, chk.problem));
   return solid;
+}
+
+mesher::WallMesh life_solid(const LifeSpec& s, const LifeDesign& d) {
+  design::DesignParams p = d.params;
+  p.chute.thickness_m = s.study.liner_thickness_m;
+  return liner_solid(p, s.study.liner_thickness_m, resolve_fidelity(s.study, s.study.fidelity, p));
+}
+
+EpochModel dem_epoch_model(const design::DesignParams& p, const OperatingPoint& op, const FidelitySettings& fid,
+                           std::uint64_t seed, double resettle_s, const WallMaterial& plate,
+                           const std::optional<WallMaterial>& texture_material) {
+  return [=](const mesher::WallMesh& wall, const std::vector<CaseParticle>* parts, int) {
+    const WarmStart ws{&wall, parts, resettle_s};
+    ChuteCaseResult r = run_chute_case(p, op, fid, seed, {}, {}, &ws);
+    const bool abrasive = op.scenario == Scenario::s3_loading;
+    const auto tex = static_cast<mesher::ZoneId>(design::Zone::texture);
+    EpochWear ew;
+    ew.window_s = r.window_s;
+    ew.scale_to_full = r.scale_to_full;
+    ew.particles = std::move(r.final_particles);
+    ew.tri_volume_m3.resize(r.tri_archard_m3.size());
+    for (std::size_t j = 0; j < ew.tri_volume_m3.size(); ++j) {
+      const WallMaterial& m = wall.zone[j] == tex && texture_material ? *texture_material : plate;
+      ew.tri_volume_m3[j] = abrasive ? r.tri_archard_m3[j] * m.alpha_m2_n / op.alpha_m2_n
+                                     : (r.tri_cutting_j[j] / m.eps_c_j_kg + r.tri_deformation_j[j] / m.eps_d_j_kg) /
+                                           m.density_kg_m3;
+    }
+    ew.case_result = r.to_json();
+    return ew;
+  };
 }
 
 nlohmann::json life_summary(const LifeSpec& s, const std::vector<LifeResult>& results) {
@@ -257,27 +286,8 @@ nlohmann::json run_life_study(const LifeSpec& s, const fs::path& out, const Life
         const LifeDesign& d = s.designs[i];
         design::DesignParams p = d.params;
         p.chute.thickness_m = s.study.liner_thickness_m;
-        const FidelitySettings fid = resolve_fidelity(s.study, s.study.fidelity, p);
-        const OperatingPoint& op = s.study.op;
-        const bool abrasive = op.scenario == Scenario::s3_loading;
-        const auto tex = static_cast<mesher::ZoneId>(design::Zone::texture);
-        EpochModel model = [&, p, fid](const mesher::WallMesh& wall, const std::vector<CaseParticle>* parts, int) {
-          const WarmStart ws{&wall, parts, s.life.resettle_s};
-          ChuteCaseResult r = run_chute_case(p, op, fid, seed, {}, {}, &ws);
-          EpochWear ew;
-          ew.window_s = r.window_s;
-          ew.scale_to_full = r.scale_to_full;
-          ew.particles = std::move(r.final_particles);
-          ew.tri_volume_m3.resize(r.tri_archard_m3.size());
-          for (std::size_t j = 0; j < ew.tri_volume_m3.size(); ++j) {
-            const WallMaterial& m = wall.zone[j] == tex && d.texture_material ? *d.texture_material : s.plate;
-            ew.tri_volume_m3[j] = abrasive ? r.tri_archard_m3[j] * m.alpha_m2_n / op.alpha_m2_n
-                                           : (r.tri_cutting_j[j] / m.eps_c_j_kg + r.tri_deformation_j[j] / m.eps_d_j_kg) /
-                                                 m.density_kg_m3;
-          }
-          ew.case_result = r.to_json();
-          return ew;
-        };
+        const EpochModel model = dem_epoch_model(p, s.study.op, resolve_fidelity(s.study, s.study.fidelity, p), seed,
+                                                 s.life.resettle_s, s.plate, d.texture_material);
         const mesher::WallMesh solid = life_solid(s, d);
         results[i] = run_life_chain(d, s.life, solid, s.study.liner_thickness_m, model, out, max_epochs, log);
         write_pvd(out / "designs" / d.name, results[i]);

@@ -11,6 +11,8 @@
 
 #include "design/design.hpp"
 #include "mesher/mesher.hpp"
+#include "optimize/study.hpp"
+#include "studies/chute_objective.hpp"
 #include "studies/life.hpp"
 
 namespace {
@@ -159,6 +161,11 @@ TEST(Life, ShippedStudiesParseAndBadInputIsRefused) {
   EXPECT_LT(s3.designs[2].texture_material->alpha_m2_n, s3.plate.alpha_m2_n);
   const LifeSpec s4 = load_life_study(src / "studies" / "s4_life.toml");
   EXPECT_EQ(s4.study.scenario, Scenario::s4_impact);
+  // The optimiser's life metrics.
+  register_chute_objectives();
+  const auto opt_study = opt::load_study(src / "studies" / "opt_abrasive_life.toml", "optimize");
+  const auto ev = opt::make_study_evaluator(opt_study);
+  EXPECT_NE(ev->key().find("|life "), std::string::npos);
 }
 
 }  // namespace
