@@ -12,6 +12,7 @@
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
 #include "design/util/error.hpp"
+#include <fmt/format.h>
 
 namespace bionicwear::dem {
 namespace {
@@ -24,8 +25,27 @@ double cpu_seconds() {
 }  // namespace
 
 BenchResult run_drum_bench(const BenchOptions& o) {
+  // Limits (checked before anything is allocated): threads in [0, 256]
+  // (0 = OpenMP default); steps and settle steps at most 1e8; particles at
+  // most what the drum takes at the fill's 36 % packing (about 4.5e4; the
+  // estimate uses the mean sphere volume of the size mix below).
+  constexpr int kMaxThreads = 256;
+  constexpr int64_t kMaxSteps = 100000000;
+  require(o.threads >= 0 && o.threads <= kMaxThreads, "--threads", o.threads,
+          fmt::format("must lie in [0, {}] (0 = OMP_NUM_THREADS or all cores)", kMaxThreads));
   require(o.particles > 0, "--particles", o.particles, "must be > 0");
-  require(o.steps > 0, "--steps", o.steps, "must be > 0");
+  require(o.steps > 0 && o.steps <= kMaxSteps, "--steps", o.steps, fmt::format("must lie in [1, {}]", kMaxSteps));
+  require(o.settle_steps >= 0 && o.settle_steps <= kMaxSteps, "--settle-steps", o.settle_steps,
+          fmt::format("must lie in [0, {}]", kMaxSteps));
+  {
+    // number-weighted mean volume of the 1.5/2.5/4.0 mm mix (mass 25/35/40 %)
+    const double mean_vol = 4.0 / 3.0 * M_PI / (0.25 / std::pow(1.5e-3, 3) + 0.35 / std::pow(2.5e-3, 3) +
+                                                 0.40 / std::pow(4.0e-3, 3));
+    const double Rin = 0.13 - 1e-3, drum = M_PI * Rin * Rin * (0.1 - 2e-3);
+    const double most = std::floor(0.36 * drum / mean_vol * 0.95);
+    require(o.particles <= most, "--particles", o.particles,
+            fmt::format("more than the drum holds (about {:.0f} at the fill's 36 % packing)", most));
+  }
   if (o.threads > 0) omp_set_num_threads(o.threads);
   const auto t0 = std::chrono::steady_clock::now();
   MaterialTable mats;

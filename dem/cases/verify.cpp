@@ -2,7 +2,10 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "dem/contact/timestep.hpp"
+#include "dem/core/number.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
 #include "dem/wear/analytic/contact_models.hpp"
@@ -13,7 +16,7 @@ namespace bionicwear::dem {
 
 void CaseParams::apply(const std::map<std::string, std::string>& o) {
   for (const auto& [k, v] : o) {
-    const double x = parse_number(k, v);
+    const double x = parse_input_number(k, v);
     if (k == "radius_m") radius_m = x;
     else if (k == "density_kg_m3") density_kg_m3 = x;
     else if (k == "shear_modulus_Pa") shear_modulus_pa = x;
@@ -42,6 +45,18 @@ void CaseParams::apply(const std::map<std::string, std::string>& o) {
   require(dt_s > 0, "dt_s", dt_s, "must be > 0");
   require(mesh_size_m > 0, "mesh_size_m", mesh_size_m, "must be > 0");
 }
+
+namespace {
+/// Limit: a verification case runs at most 1e8 steps (estimated from dt_s
+/// and the case's simulated time before anything is built).
+constexpr double kMaxCaseSteps = 1e8;
+void check_case_steps(const CaseParams& p, double simulated_s, const char* what) {
+  const double steps = simulated_s / p.dt_s;
+  require(steps <= kMaxCaseSteps, "dt_s", p.dt_s,
+          fmt::format("gives {:.3g} steps for the {} s of the {} case, above the limit of {:.0e} steps", steps,
+                      simulated_s, what, kMaxCaseSteps));
+}
+}  // namespace
 
 CaseParams pin_on_disk_defaults() {
   CaseParams p;
@@ -101,6 +116,7 @@ double total(const std::vector<double>& v) {
 }  // namespace
 
 PinOnDiskResult run_pin_on_disk(const CaseParams& p) {
+  check_case_steps(p, 3e-4 + p.duration_s, "pin-on-disk");
   int ore, steel;
   MaterialTable mats = two_materials(p, &ore, &steel);
   SimParams sp;
@@ -160,6 +176,7 @@ struct ImpactRun {
   double peak_overlap = 0;
 };
 ImpactRun impact_run(const CaseParams& p, bool plate_box) {
+  check_case_steps(p, 1e-3, plate_box ? "impact" : "hertz-rebound");
   int ore, steel;
   MaterialTable mats = two_materials(p, &ore, &steel);
   SimParams sp;

@@ -1397,11 +1397,27 @@ void putv(std::ostream& o, const std::vector<T>& v) {
   put<uint64_t>(o, v.size());
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
+// Bytes left in `in` (the checkpoint payload is read from memory): every
+// count read from a checkpoint is checked against it before allocating.
+uint64_t bytes_left(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return 0;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<uint64_t>(end - here) : 0;
+}
+void check_count(std::istream& in, uint64_t n, size_t elem, const char* what) {
+  const uint64_t left = bytes_left(in);
+  if (n > left / elem)
+    throw InputError(fmt::format("checkpoint: corrupt {} count {} (the {} bytes left hold at most {})", what, n, left,
+                                 left / elem));
+}
 template <typename T>
-void getv(std::istream& in, std::vector<T>& v) {
+void getv(std::istream& in, std::vector<T>& v, const char* what = "array") {
   uint64_t n = 0;
   get(in, n);
-  if (n > (uint64_t(1) << 34)) throw InputError("checkpoint: corrupt size");
+  check_count(in, n, sizeof(T), what);
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw InputError("checkpoint: truncated file");
@@ -1454,28 +1470,62 @@ void System::load(std::istream& in) {
   get(in, forces_valid_);
   uint64_t rn = 0;
   get(in, rn);
+  // the text form of an mt19937_64 is 313 decimal numbers (< 7 kB)
+  if (rn > 16384) throw InputError(fmt::format("checkpoint: corrupt random-state length {} (at most 16384)", rn));
+  check_count(in, rn, 1, "random-state");
   std::string rstr(rn, '\0');
   in.read(rstr.data(), static_cast<std::streamsize>(rn));
+  if (!in) throw InputError("checkpoint: truncated file");
   std::istringstream rs(rstr);
   rs >> rng_;
-  getv(in, x_); getv(in, v_); getv(in, w_); getv(in, f_); getv(in, t_); getv(in, bf_);
+  if (!rs) throw InputError("checkpoint: corrupt random-number state");
+  getv(in, x_, "particle"); getv(in, v_); getv(in, w_); getv(in, f_); getv(in, t_); getv(in, bf_);
   getv(in, r_); getv(in, m_); getv(in, inv_m_); getv(in, inv_i_); getv(in, mat_); getv(in, id_); getv(in, flags_);
-  getv(in, slots_); getv(in, ns_);
+  getv(in, slots_, "wall-slot"); getv(in, ns_);
   std::vector<uint32_t> pi, pj;
   std::vector<Vec3> px;
-  getv(in, pi); getv(in, pj); getv(in, px);
+  getv(in, pi, "pair"); getv(in, pj, "pair"); getv(in, px, "pair");
   uint64_t nw = 0;
   get(in, nw);
   if (nw != walls_.size()) throw InputError(fmt::format("checkpoint: has {} walls, scenario {}", nw, walls_.size()));
   for (auto& w : walls_) {
     getv(in, w.wear.archard_m3); getv(in, w.wear.cutting_j); getv(in, w.wear.deformation_j);
     getv(in, w.wear.impulse_n_ns); getv(in, w.wear.impulse_t_ns); getv(in, w.wear.contacts);
-    if (w.wear.archard_m3.size() != w.num_triangles())
+    const size_t nt = w.num_triangles();
+    if (w.wear.archard_m3.size() != nt || w.wear.cutting_j.size() != nt || w.wear.deformation_j.size() != nt ||
+        w.wear.impulse_n_ns.size() != nt || w.wear.impulse_t_ns.size() != nt || w.wear.contacts.size() != nt)
       throw InputError("checkpoint: wall '" + w.name() + "' triangle count differs from the scenario");
   }
   getv(in, sensor_fixed_);
   getv(in, sensor_count_);
+  if (sensor_fixed_.size() != sensor_p_.size() || sensor_count_.size() != sensor_p_.size())
+    throw InputError(fmt::format("checkpoint: has {} sensors, scenario {}", sensor_fixed_.size(), sensor_p_.size()));
   const size_t n = x_.size();
+  // Every per-particle array has n entries and every index points inside
+  // what it indexes: a corrupt file is refused here, never dereferenced.
+  for (size_t len : {v_.size(), w_.size(), f_.size(), t_.size(), bf_.size(), r_.size(), m_.size(), inv_m_.size(),
+                     inv_i_.size(), mat_.size(), id_.size(), flags_.size(), ns_.size()})
+    if (len != n) throw InputError(fmt::format("checkpoint: corrupt particle arrays ({} entries beside {})", len, n));
+  if (slots_.size() != n * kMaxWallContacts)
+    throw InputError(fmt::format("checkpoint: corrupt wall slots ({} for {} particles)", slots_.size(), n));
+  if (n >= UINT32_MAX) throw InputError(fmt::format("checkpoint: corrupt particle count {}", n));
+  for (size_t i = 0; i < n; ++i) {
+    if (mat_[i] < 0 || mat_[i] >= mats_.size())
+      throw InputError(fmt::format("checkpoint: particle {} has material {} (scenario has {})", i, mat_[i], mats_.size()));
+    if (ns_[i] > kMaxWallContacts) throw InputError(fmt::format("checkpoint: particle {} has {} wall slots", i, ns_[i]));
+    for (int s = 0; s < ns_[i]; ++s) {
+      const WallSlot& ws = slots_[i * kMaxWallContacts + static_cast<size_t>(s)];
+      if (ws.wall >= walls_.size() || ws.tri >= walls_[ws.wall].num_triangles())
+        throw InputError(fmt::format("checkpoint: particle {} touches wall {} triangle {}, not in the scenario", i,
+                                     ws.wall, ws.tri));
+    }
+  }
+  if (pj.size() != pi.size() || px.size() != pi.size())
+    throw InputError("checkpoint: corrupt pair history (lengths differ)");
+  for (size_t k = 0; k < pi.size(); ++k)
+    if (pi[k] >= n || pj[k] >= n || (k > 0 && pi[k] < pi[k - 1]))
+      throw InputError(fmt::format("checkpoint: corrupt pair history entry {} ({}, {}) for {} particles", k, pi[k],
+                                   pj[k], n));
   x0_ = x_;
   xw0_ = x_;
   flag_.assign(n, 0);

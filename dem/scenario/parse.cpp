@@ -1,6 +1,8 @@
 // Scenario TOML parsing with strict key checking (schema: docs/dem.md).
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <set>
 
 #include <fmt/format.h>
@@ -37,6 +39,11 @@ class Tbl {
     if (!n) throw bad_value(key(k), "(missing)", "required number");
     if (auto v = n->value<double>()) {
       if (!std::isfinite(*v)) throw bad_value(key(k), *v, "must be finite");
+      // 1e-320 is finite but subnormal: no physical input of a scenario is
+      // that small, and its reciprocal overflows.
+      if (*v != 0 && std::fabs(*v) < std::numeric_limits<double>::min())
+        throw bad_value(key(k), *v, "is subnormal (0 < |x| < 2.2e-308, below the smallest normal double): use 0 or "
+                                    "a value of magnitude >= 2.2e-308");
       return *v;
     }
     throw bad_value(key(k), "(not a number)", "must be a number");
@@ -66,6 +73,8 @@ class Tbl {
     for (const auto& e : *a) {
       auto v = e.value<double>();
       if (!v || !std::isfinite(*v)) throw bad_value(key(k), "...", "must be an array of finite numbers");
+      if (*v != 0 && std::fabs(*v) < std::numeric_limits<double>::min())
+        throw bad_value(key(k), *v, "is subnormal (0 < |x| < 2.2e-308): use 0 or a value of magnitude >= 2.2e-308");
       out.push_back(*v);
     }
     return out;
@@ -103,11 +112,40 @@ class Tbl {
 
 nlohmann::json j3(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
+// An input file must be a regular file: a folder, a FIFO or a device is
+// refused naming the path (a FIFO would block the read, a folder reads as
+// an empty table).
+void require_input_file(const std::filesystem::path& p, const std::string& key) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(p, ec);
+  if (ec || !std::filesystem::exists(st)) throw bad_value(key, p.string(), "no such file");
+  if (std::filesystem::is_directory(st))
+    throw bad_value(key, p.string(), "is a folder, not a file (rule: give the path of the file itself)");
+  if (!std::filesystem::is_regular_file(st))
+    throw bad_value(key, p.string(), "is not a regular file (a FIFO, socket or device); refusing to read it");
+}
+
+// Documented limits, checked before anything is allocated or run:
+/// at most 1e9 time steps (duration / dt);
+constexpr double kMaxSteps = 1e9;
+/// at most 1e7 particles over the run (the factories' rate x window, plus
+/// [[particles]]);
+constexpr double kMaxParticles = 1e7;
+/// at most 1e7 time-series rows (duration / output.every) and 1e5 VTK
+/// frames (duration / output.vtk_every);
+constexpr double kMaxRows = 1e7, kMaxFrames = 1e5;
+/// at most 256 threads.
+constexpr int64_t kMaxThreads = 256;
+/// Random sequential insertion (the factories' inserter) jams at a packing
+/// fraction of about 0.38: a box cannot take more spheres than that at once.
+constexpr double kInsertionPacking = 0.38;
+
 }  // namespace
 
 Scenario load_scenario(const std::filesystem::path& file) {
   Scenario sc;
   sc.file = file;
+  require_input_file(file, "scenario");
   toml::table root;
   try {
     root = toml::parse_file(file.string());
@@ -190,16 +228,36 @@ Scenario load_scenario(const std::filesystem::path& file) {
   sc.duration = S.num("duration");
   require(sc.duration > 0, "simulation.duration", sc.duration, "must be > 0 (s)");
   sc.params.gravity = S.vec("gravity", {0, 0, -9.81});
-  sc.seed = static_cast<uint64_t>(S.integer("seed", 1));
+  {
+    const int64_t seed = S.integer("seed", 1);
+    require(seed >= 0, "simulation.seed", seed, "must be an integer >= 0 (a negative seed wraps to 2^64 - 1)");
+    sc.seed = static_cast<uint64_t>(seed);
+  }
+  // skin, wall_skin: default (absent) = 0.4 x the largest radius; given,
+  // they must be > 0 (checked against the radii below).
   sc.params.skin = S.num("skin", -1);
   sc.params.wall_skin = S.num("wall_skin", -1);
+  if (S.has("skin")) require(sc.params.skin > 0, "simulation.skin", sc.params.skin, "must be > 0 (m); leave it out for the default 0.4 x largest radius");
+  if (S.has("wall_skin"))
+    require(sc.params.wall_skin > 0, "simulation.wall_skin", sc.params.wall_skin,
+            "must be > 0 (m); leave it out for the pair skin");
   sc.params.relist_above = S.num("relist_above", sc.params.relist_above);
   require(sc.params.relist_above >= 0 && sc.params.relist_above < 1, "simulation.relist_above",
           sc.params.relist_above, "must lie in [0, 1) (fraction of the pair list's bound; 0: full rebuilds)");
   sc.params.merge_angle_deg = S.num("merge_angle_deg", 10);
+  require(sc.params.merge_angle_deg >= 0 && sc.params.merge_angle_deg <= 90, "simulation.merge_angle_deg",
+          sc.params.merge_angle_deg, "must lie in [0, 90] (deg)");
   sc.params.max_speed = S.num("max_speed", 200);
+  require(sc.params.max_speed > 0, "simulation.max_speed", sc.params.max_speed, "must be > 0 (m/s; blow-up detection)");
   sc.params.max_overlap_fraction = S.num("max_overlap_fraction", 0.5);
-  sc.threads = static_cast<int>(S.integer("threads", 0));
+  require(sc.params.max_overlap_fraction > 0 && sc.params.max_overlap_fraction <= 1, "simulation.max_overlap_fraction",
+          sc.params.max_overlap_fraction, "must lie in (0, 1] (fraction of the radius; blow-up detection)");
+  {
+    const int64_t th = S.integer("threads", 0);
+    require(th >= 0 && th <= kMaxThreads, "simulation.threads", th,
+            fmt::format("must lie in [0, {}] (0 = OpenMP default)", kMaxThreads));
+    sc.threads = static_cast<int>(th);
+  }
 
   // --- contact model ---
   if (R.has("contact")) {
@@ -213,10 +271,14 @@ Scenario load_scenario(const std::filesystem::path& file) {
   J["contact"] = sc.params.model.describe();
 
   // --- particles and factories (for the Rayleigh step we need all radii) ---
-  double tr = 1e300;
-  auto note_radius = [&](int mat, double r) {
+  double tr = 1e300, rmax = 0;
+  std::string tr_key;  // the radius that sets the Rayleigh step
+  auto note_radius = [&](int mat, double r, const std::string& key) {
     const Material& M = sc.materials[mat];
-    tr = std::min(tr, rayleigh_step(r, M.density_kg_m3, M.shear_modulus_pa, M.poisson));
+    const double t = rayleigh_step(r, M.density_kg_m3, M.shear_modulus_pa, M.poisson);
+    if (t < tr) tr_key = fmt::format("{} = {}", key, r);
+    tr = std::min(tr, t);
+    rmax = std::max(rmax, r);
   };
   for (const Tbl& p : R.list("particles")) {
     p.allow({"material", "radius", "position", "velocity", "omega", "body_force", "fix_rotation", "lock"});
@@ -236,7 +298,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
       else if (c == 'z') pi.flags |= kLockZ;
       else throw bad_value(p.key("lock"), lock, "letters x, y, z only (velocity components held at zero)");
     }
-    note_radius(pi.material, pi.radius);
+    note_radius(pi.material, pi.radius, p.key("radius"));
     sc.particles.push_back(pi);
     J["particles"].push_back({{"material", sc.materials[pi.material].name}, {"radius", pi.radius},
                               {"position", j3(pi.position)}, {"velocity", j3(pi.velocity)}, {"lock", lock}});
@@ -255,9 +317,15 @@ Scenario load_scenario(const std::filesystem::path& file) {
       throw bad_value(f.key("mass_rate"), "...", "give exactly one of mass_rate (kg/s), count_rate (1/s)");
     F.mass_rate = f.num("mass_rate", 0);
     F.count_rate = f.num("count_rate", 0);
-    require(F.mass_rate >= 0 && F.count_rate >= 0, f.key("mass_rate"), F.mass_rate + F.count_rate, "must be >= 0");
+    if (f.has("mass_rate")) require(F.mass_rate > 0, f.key("mass_rate"), F.mass_rate, "must be > 0 (kg/s)");
+    if (f.has("count_rate")) require(F.count_rate > 0, f.key("count_rate"), F.count_rate, "must be > 0 (1/s)");
     F.start = f.num("start", 0);
     F.stop = f.num("stop", 1e300);
+    require(F.stop > F.start, f.key("stop"), F.stop,
+            fmt::format("must be > start = {} s (a factory that stops before it starts inserts nothing)", F.start));
+    require(F.stop > 0, f.key("stop"), F.stop, "must be > 0 s (the run starts at t = 0)");
+    require(F.start < sc.duration, f.key("start"), F.start,
+            fmt::format("must be < simulation.duration = {} s (the factory would never insert)", sc.duration));
     F.velocity = f.vec("velocity", {});
     F.body_force = f.vec("body_force", {});
     F.radii = f.nums("radii");
@@ -268,7 +336,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     for (size_t k = 0; k < F.radii.size(); ++k) {
       require(F.radii[k] > 0, f.key("radii"), F.radii[k], "radii must be > 0 (m)");
       require(F.mass_fractions[k] >= 0, f.key("mass_fractions"), F.mass_fractions[k], "must be >= 0");
-      note_radius(F.material, F.radii[k]);
+      note_radius(F.material, F.radii[k], f.key("radii"));
     }
     sc.factories.push_back(F);
     J["factories"].push_back({{"name", F.name}, {"material", sc.materials[F.material].name},
@@ -281,13 +349,113 @@ Scenario load_scenario(const std::filesystem::path& file) {
   sc.rayleigh_step = tr;
   if (S.has("dt") && S.has("dt_rayleigh_fraction"))
     throw bad_value("simulation.dt", "...", "give either dt or dt_rayleigh_fraction, not both");
-  sc.params.dt = S.has("dt") ? S.num("dt") : S.num("dt_rayleigh_fraction", 0.5) * tr;
-  check_time_step(sc.params.dt, tr, S.boolean("force_dt", false), "simulation.dt");
+  const bool by_fraction = !S.has("dt");
+  const std::string dt_key = by_fraction ? "simulation.dt_rayleigh_fraction" : "simulation.dt";
+  if (by_fraction) {
+    const double fr = S.num("dt_rayleigh_fraction", 0.5);
+    require(fr > 0, "simulation.dt_rayleigh_fraction", fr, "must be > 0 (dt = fraction x Rayleigh step)");
+    sc.params.dt = fr * tr;
+    if (!S.boolean("force_dt", false) && fr > kMaxRayleighFraction * (1 + 1e-9))
+      throw bad_value("simulation.dt_rayleigh_fraction", fr,
+                      fmt::format("above the stable limit 1.87 (187 % of the Rayleigh step t_R = {:.4g} s); set "
+                                  "simulation.force_dt = true to run anyway",
+                                  tr));
+  } else {
+    sc.params.dt = S.num("dt");
+  }
+  // (by fraction, dt > 0 and the stable limit are checked on the fraction above)
+  if (!by_fraction) check_time_step(sc.params.dt, tr, S.boolean("force_dt", false), dt_key);
   const double dt = sc.params.dt;
-  auto steps_of = [&](double t) { return std::max<int64_t>(1, static_cast<int64_t>(std::llround(t / dt))); };
+  {
+    // Steps from dt and duration: at least one, at most kMaxSteps.
+    const double steps = sc.duration / dt;
+    const std::string what =
+        by_fraction ? fmt::format("dt = {:.4g} s of the Rayleigh step t_R = {:.4g} s set by {}", dt, tr, tr_key)
+                    : fmt::format("dt = {:.4g} s", dt);
+    const double shown = by_fraction ? S.num("dt_rayleigh_fraction", 0.5) : dt;
+    if (!(steps <= kMaxSteps))
+      throw bad_value(dt_key, shown,
+                      fmt::format("{} gives {:.3g} steps for simulation.duration = {} s, above the limit of {:.0e} "
+                                  "steps",
+                                  what, steps, sc.duration, kMaxSteps));
+    if (!(std::llround(steps) >= 1))
+      throw bad_value(dt_key, shown,
+                      fmt::format("{} is longer than twice simulation.duration = {} s: the run would take 0 steps "
+                                  "(rule: duration / dt >= 0.5)",
+                                  what, sc.duration));
+  }
+  if (S.has("skin"))
+    require(sc.params.skin <= 10 * rmax, "simulation.skin", sc.params.skin,
+            fmt::format("must be at most 10 x the largest radius ({} m): a larger skin lists nearly every pair", rmax));
+  if (S.has("wall_skin"))
+    require(sc.params.wall_skin <= 100 * rmax, "simulation.wall_skin", sc.params.wall_skin,
+            fmt::format("must be at most 100 x the largest radius ({} m)", rmax));
+  // (t / dt is clamped far above kMaxSteps so that llround cannot overflow)
+  auto steps_of = [&](double t) {
+    return std::max<int64_t>(1, static_cast<int64_t>(std::llround(std::min(t / dt, 4e18))));
+  };
   for (size_t k = 0; k < sc.factories.size(); ++k) {
-    const double iv = R.list("factories")[k].num("interval", 0);
+    const Tbl f = R.list("factories")[k];
+    const double iv = f.num("interval", 0);
+    require(iv >= 0, f.key("interval"), iv, "must be >= 0 (s; 0 = every 100 steps)");
     sc.factories[k].every_steps = iv > 0 ? steps_of(iv) : 100;
+  }
+  {
+    // Particle counts from the factories, estimated before anything runs:
+    // each must deliver at least one particle, none more per insertion
+    // than its box can take, all together at most kMaxParticles.
+    double total = static_cast<double>(sc.particles.size());
+    std::string biggest;
+    double biggest_n = -1;
+    for (size_t k = 0; k < sc.factories.size(); ++k) {
+      const FactorySpec& F = sc.factories[k];
+      const Material& M = sc.materials[F.material];
+      const std::string fk = fmt::format("factories[{}]", k);
+      const std::string rk = fk + (F.mass_rate > 0 ? ".mass_rate" : ".count_rate");
+      const double rate = F.mass_rate > 0 ? F.mass_rate : F.count_rate;
+      const double interval = static_cast<double>(F.every_steps) * dt;
+      const double window = std::min(F.stop, sc.duration) - std::max(F.start, 0.0);
+      // particles per unit of rate: 1 per count, 1 / mean particle mass per kg
+      double wsum = 0, wm = 0, rmin = 1e300, mmin = 1e300;
+      for (size_t q = 0; q < F.radii.size(); ++q) {
+        const double m = M.density_kg_m3 * 4.0 / 3.0 * M_PI * std::pow(F.radii[q], 3);
+        const double w = F.mass_fractions[q] / std::pow(F.radii[q], 3);
+        wsum += w;
+        wm += w * m;
+        rmin = std::min(rmin, F.radii[q]);
+        mmin = std::min(mmin, m);
+      }
+      require(wsum > 0, fk + ".mass_fractions", 0, "at least one fraction must be > 0");
+      const double per_unit = F.mass_rate > 0 ? wsum / wm : 1.0;
+      const double n = rate * window * per_unit;
+      // at most: one interval more (the factory also fires at t = 0)
+      const double n_max = rate * (window + interval) / (F.mass_rate > 0 ? mmin : 1.0);
+      if (n_max < 1)
+        throw bad_value(rk, rate,
+                        fmt::format("delivers less than one particle in the factory's window of {:.4g} s (rule: "
+                                    "rate x window must reach one particle{})",
+                                    window, F.mass_rate > 0 ? fmt::format(" of {:.4g} kg", mmin) : ""));
+      // what one insertion must place, against what the box takes at once
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) cells *= std::max(1.0, (F.box_max[a] - F.box_min[a]) / (2 * rmin));
+      const double capacity = std::max(1.0, std::floor(cells * kInsertionPacking / (M_PI / 6)));
+      const double per_insertion = rate * interval * per_unit;
+      if (per_insertion > std::min(capacity, 1e5))
+        throw bad_value(rk, rate,
+                        fmt::format("asks for {:.4g} particles per insertion (every {:.4g} s), more than the box "
+                                    "takes at once (about {:.4g} spheres of radius {} m at the inserter's packing "
+                                    "{}, at most 1e5): the factory cannot deliver this rate",
+                                    per_insertion, interval, capacity, rmin, kInsertionPacking));
+      total += n;
+      if (n > biggest_n) {
+        biggest_n = n;
+        biggest = rk + fmt::format(" = {}", rate);
+      }
+    }
+    if (total > kMaxParticles)
+      throw InputError(fmt::format("{}: the run asks for about {:.3g} particles in all (factories' rate x window, "
+                                   "plus [[particles]]), above the limit of {:.0e}",
+                                   biggest.empty() ? "particles" : biggest, total, kMaxParticles));
   }
   J["simulation"] = {{"duration", sc.duration}, {"dt", dt}, {"rayleigh_step", tr}, {"dt_fraction_of_rayleigh", dt / tr},
                      {"gravity", j3(sc.params.gravity)}, {"seed", sc.seed}, {"skin", sc.params.skin},
@@ -308,6 +476,12 @@ Scenario load_scenario(const std::filesystem::path& file) {
     }
     sc.output_every = steps_of(every);
     sc.vtk_every = vtk > 0 ? steps_of(vtk) : 0;
+    const double steps = std::llround(sc.duration / dt);
+    require(steps / static_cast<double>(sc.output_every) <= kMaxRows, "output.every", every,
+            fmt::format("gives {:.3g} time-series rows, above the limit of {:.0e}", steps / sc.output_every, kMaxRows));
+    if (sc.vtk_every > 0)
+      require(steps / static_cast<double>(sc.vtk_every) <= kMaxFrames, "output.vtk_every", vtk,
+              fmt::format("gives {:.3g} VTK frames, above the limit of {:.0e}", steps / sc.vtk_every, kMaxFrames));
     J["output"] = {{"every", sc.output_every * dt}, {"vtk_every", sc.vtk_every * dt}};
   }
 
@@ -338,6 +512,7 @@ Scenario load_scenario(const std::filesystem::path& file) {
     if (w.has("stl")) {
       std::filesystem::path p = w.str("stl");
       if (p.is_relative()) p = file.parent_path() / p;
+      require_input_file(p, w.key("stl"));
       mesh = mesher::read_stl(p);
       const double s = w.num("stl_scale", 1.0);
       require(s > 0, w.key("stl_scale"), s, "must be > 0");
@@ -349,7 +524,13 @@ Scenario load_scenario(const std::filesystem::path& file) {
       const Tbl P = w.sub("plane");
       P.allow({"origin", "u", "v"});
       need_h();
-      mesh = make_plane(P.vec("origin"), P.vec("u"), P.vec("v"), h);
+      const Vec3 u = P.vec("u"), v = P.vec("v");
+      // a plane needs two edges that span an area: neither zero nor parallel
+      require(norm(u) > 0, P.key("u"), fmt::format("[{}, {}, {}]", u.x, u.y, u.z), "must be non-zero (an edge of the plane)");
+      require(norm(v) > 0, P.key("v"), fmt::format("[{}, {}, {}]", v.x, v.y, v.z), "must be non-zero (an edge of the plane)");
+      require(norm(cross(u, v)) > 1e-9 * norm(u) * norm(v), P.key("v"), fmt::format("[{}, {}, {}]", v.x, v.y, v.z),
+              "must not be parallel to u (the plane would have no area)");
+      mesh = make_plane(P.vec("origin"), u, v, h);
       jw["plane"] = {{"origin", j3(P.vec("origin"))}, {"u", j3(P.vec("u"))}, {"v", j3(P.vec("v"))}};
     } else if (w.has("box")) {
       const Tbl B = w.sub("box");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <zlib.h>
 
 #include "dem/contact/wear.hpp"
 #include "dem/io/particle_vtk.hpp"
@@ -18,6 +20,7 @@
 #include "design/util/atomic_file.hpp"
 #include "design/util/error.hpp"
 #include "design/util/metadata.hpp"
+#include "design/util/output_dir.hpp"
 #include "design/util/progress.hpp"
 #include "mesher/vtk_io.hpp"
 
@@ -45,13 +48,31 @@ void get(std::istream& in, T& v) {
   in.read(reinterpret_cast<char*>(&v), sizeof(T));
   if (!in) throw InputError("checkpoint: truncated file");
 }
+// Bytes left in the payload (read from memory): every count read from a
+// checkpoint is checked against it before anything is allocated.
+uint64_t bytes_left(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return 0;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<uint64_t>(end - here) : 0;
+}
+void check_count(std::istream& in, uint64_t n, size_t elem, const char* what) {
+  const uint64_t left = bytes_left(in);
+  if (n > left / elem)
+    throw InputError(fmt::format("checkpoint: corrupt {} count {} (the {} bytes left hold at most {})", what, n, left,
+                                 left / elem));
+}
 void put_str(std::ostream& o, const std::string& s) { put<uint64_t>(o, s.size()); o.write(s.data(), static_cast<std::streamsize>(s.size())); }
 std::string get_str(std::istream& in) {
   uint64_t n = 0;
   get(in, n);
   if (n > (1u << 30)) throw InputError("checkpoint: corrupt string");
+  check_count(in, n, 1, "string length");
   std::string s(n, '\0');
   in.read(s.data(), static_cast<std::streamsize>(n));
+  if (!in) throw InputError("checkpoint: truncated file");
   return s;
 }
 void put_frames(std::ostream& o, const std::vector<std::pair<double, std::string>>& f) {
@@ -61,6 +82,7 @@ void put_frames(std::ostream& o, const std::vector<std::pair<double, std::string
 std::vector<std::pair<double, std::string>> get_frames(std::istream& in) {
   uint64_t n = 0;
   get(in, n);
+  check_count(in, n, sizeof(double) + sizeof(uint64_t), "frame");
   std::vector<std::pair<double, std::string>> f(n);
   for (auto& [t, s] : f) { get(in, t); s = get_str(in); }
   return f;
@@ -74,6 +96,7 @@ template <typename T>
 std::vector<T> get_vec(std::istream& in) {
   uint64_t n = 0;
   get(in, n);
+  check_count(in, n, sizeof(T), "array");
   std::vector<T> v(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw InputError("checkpoint: truncated file");
@@ -100,10 +123,12 @@ void load_state(std::istream& in, RunState& s) {
   if (magic != kRunMagic) throw InputError("checkpoint: not a bionicwear simulate checkpoint");
   uint64_t n = 0;
   get(in, n);
+  check_count(in, n, sizeof(uint64_t), "row");
   s.rows.resize(n);
   for (auto& r : s.rows) r = get_vec<double>(in);
   s.particle_frames = get_frames(in);
   get(in, n);
+  check_count(in, n, 2 * sizeof(uint64_t), "wall-frame list");
   for (uint64_t k = 0; k < n; ++k) {
     const std::string key = get_str(in);
     s.wall_frames[key] = get_frames(in);
@@ -114,6 +139,93 @@ void load_state(std::istream& in, RunState& s) {
   get(in, s.deleted);
   get(in, s.run_seconds);
   get(in, s.frame);
+}
+
+// --- the checkpoint file ----------------------------------------------------
+// A fixed 40-byte header, then the payload (RunState, then System::save):
+//   [0, 8)   magic "BWSIMCKP"
+//   [8, 12)  format version (kCheckpointVersion)
+//   [12, 16) 0 (reserved)
+//   [16, 24) scenario hash (FNV-1a 64 of the resolved scenario, scenario_hash())
+//   [24, 32) payload size in bytes
+//   [32, 36) CRC-32 (zlib) of the payload
+//   [36, 40) CRC-32 of bytes [0, 36)
+// Native endianness.  Any mismatch is an InputError naming the reason.
+constexpr char kCheckpointMagic[8] = {'B', 'W', 'S', 'I', 'M', 'C', 'K', 'P'};
+constexpr uint32_t kCheckpointVersion = 3;
+constexpr size_t kCheckpointHeader = 40;
+/// Limit: a checkpoint file is read whole into memory; at most 8 GiB
+/// (about 1.5e7 particles at ~560 bytes each).
+constexpr uint64_t kMaxCheckpointBytes = uint64_t(8) << 30;
+
+uint32_t crc32_of(const char* data, size_t n) {
+  return static_cast<uint32_t>(crc32_z(crc32_z(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(data), n));
+}
+uint64_t hash64(const Scenario& sc) { return std::stoull(scenario_hash(sc), nullptr, 16); }
+
+std::string checkpoint_bytes(const std::string& payload, uint64_t scenario) {
+  std::string h(kCheckpointHeader, '\0');
+  auto at = [&](size_t off, const auto& v) { std::memcpy(h.data() + off, &v, sizeof(v)); };
+  std::memcpy(h.data(), kCheckpointMagic, 8);
+  at(8, kCheckpointVersion);
+  at(16, scenario);
+  at(24, static_cast<uint64_t>(payload.size()));
+  at(32, crc32_of(payload.data(), payload.size()));
+  at(36, crc32_of(h.data(), 36));
+  return h + payload;
+}
+
+/// Reads `ck`, checks header, CRCs and scenario, returns the payload.
+std::string read_checkpoint(const std::filesystem::path& ck, const Scenario& sc) {
+  const std::string key = "--restart";
+  auto bad = [&](const std::string& why) {
+    return bad_value(key, ck.string(), why + " (rule: a checkpoint is restarted only intact, by the scenario that "
+                                             "wrote it, with this format version)");
+  };
+  std::error_code ec;
+  const auto st = std::filesystem::status(ck, ec);
+  if (ec || !std::filesystem::exists(st))
+    throw bad_value(key, ck.parent_path().string(), "no checkpoint.bin in this folder (nothing to restart)");
+  if (!std::filesystem::is_regular_file(st)) throw bad_value(key, ck.string(), "checkpoint.bin is not a regular file");
+  const uint64_t size = std::filesystem::file_size(ck, ec);
+  if (ec) throw bad_value(key, ck.string(), "cannot read the checkpoint: " + ec.message());
+  if (size > kMaxCheckpointBytes)
+    throw bad_value(key, ck.string(), fmt::format("checkpoint of {} bytes is above the limit of {} bytes (8 GiB)",
+                                                  size, kMaxCheckpointBytes));
+  if (size < kCheckpointHeader)
+    throw bad(fmt::format("truncated checkpoint: {} bytes, shorter than its {}-byte header", size, kCheckpointHeader));
+  std::ifstream in(ck, std::ios::binary);
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  if (!in) throw bad_value(key, ck.string(), "cannot read the checkpoint");
+  auto field = [&](size_t off, auto v) {
+    std::memcpy(&v, bytes.data() + off, sizeof(v));
+    return v;
+  };
+  if (std::memcmp(bytes.data(), kCheckpointMagic, 8) != 0)
+    throw bad("not a bionicwear simulate checkpoint (bad magic; written by another program or an older version?)");
+  const uint32_t header_crc = field(36, uint32_t{});
+  if (header_crc != crc32_of(bytes.data(), 36))
+    throw bad(fmt::format("corrupt checkpoint header (CRC-32 {:08x} stored, {:08x} computed)", header_crc,
+                          crc32_of(bytes.data(), 36)));
+  const uint32_t version = field(8, uint32_t{});
+  if (version != kCheckpointVersion)
+    throw bad(fmt::format("checkpoint format version {}, this build reads version {}", version, kCheckpointVersion));
+  const uint64_t psize = field(24, uint64_t{});
+  if (psize != size - kCheckpointHeader)
+    throw bad(fmt::format("{} checkpoint: the header announces {} payload bytes, the file holds {}",
+                          psize > size - kCheckpointHeader ? "truncated" : "corrupt", psize, size - kCheckpointHeader));
+  const uint32_t pcrc = field(32, uint32_t{});
+  const uint32_t got = crc32_of(bytes.data() + kCheckpointHeader, bytes.size() - kCheckpointHeader);
+  if (pcrc != got) throw bad(fmt::format("corrupt checkpoint payload (CRC-32 {:08x} stored, {:08x} computed)", pcrc, got));
+  const uint64_t hs = field(16, uint64_t{});
+  if (hs != hash64(sc))
+    throw bad_value(key, ck.string(),
+                    fmt::format("the checkpoint was written by another scenario (hash {:016x}; {} now hashes to "
+                                "{:016x}): the scenario changed since the checkpoint (rule: restart with the scenario "
+                                "that wrote it, or run from the start into a new folder)",
+                                hs, sc.file.string(), hash64(sc)));
+  return bytes.substr(kCheckpointHeader);
 }
 
 double sphere_mass(double r, double rho) { return rho * 4.0 / 3.0 * M_PI * r * r * r; }
@@ -179,6 +291,8 @@ struct ZoneKey {
 
 }  // namespace
 
+std::string scenario_hash(const Scenario& sc) { return short_hash(sc.resolved.dump()); }
+
 nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
   if (sc.threads > 0) omp_set_num_threads(sc.threads);
   System sys(sc.materials, sc.params);
@@ -191,19 +305,40 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
   st.pending.assign(sc.factories.size(), 0.0);
   st.inserted.assign(sc.factories.size(), 0);
   const std::filesystem::path out = opt.out_dir;
-  std::filesystem::create_directories(out);
-  std::filesystem::create_directories(out / "vtk");
-  if (!opt.restart_dir.empty()) {
-    const auto ck = opt.restart_dir / "checkpoint.bin";
-    std::ifstream in(ck, std::ios::binary);
-    if (!in) throw bad_value("--restart", ck.string(), "no checkpoint.bin in this folder");
-    load_state(in, st);
-    sys.load(in);
-  }
   const double dt = sc.params.dt;
+  // duration / dt lies in [0.5, kMaxSteps] (load_scenario checked it)
   const int64_t total = static_cast<int64_t>(std::llround(sc.duration / dt));
-  const int64_t stop = opt.stop_at >= 0 ? std::min(total, static_cast<int64_t>(std::llround(opt.stop_at / dt))) : total;
-  const int64_t ck_every = opt.checkpoint_every > 0 ? std::max<int64_t>(1, std::llround(opt.checkpoint_every / dt)) : 0;
+  if (total < 1) throw bad_value("simulation.duration", sc.duration, fmt::format("gives 0 steps of dt = {} s", dt));
+  // The options, checked before anything is read, built or written.
+  if (opt.stop_at)
+    require(std::isfinite(*opt.stop_at) && *opt.stop_at >= dt, "--stop-at", *opt.stop_at,
+            fmt::format("must be a finite simulated time of at least one step dt = {:.4g} s", dt));
+  require(std::isfinite(opt.checkpoint_every) && opt.checkpoint_every >= 0, "--checkpoint-every",
+          opt.checkpoint_every, "must be a finite number >= 0 (simulated seconds; 0 = no checkpoints)");
+  if (opt.checkpoint_every > 0)
+    require(opt.checkpoint_every >= dt, "--checkpoint-every", opt.checkpoint_every,
+            fmt::format("must be 0 (none) or at least one step dt = {:.4g} s", dt));
+  const int64_t stop = opt.stop_at && *opt.stop_at < sc.duration
+                           ? std::min(total, static_cast<int64_t>(std::llround(*opt.stop_at / dt)))
+                           : total;
+  const int64_t ck_every = opt.checkpoint_every <= 0             ? 0
+                           : opt.checkpoint_every >= sc.duration ? total + 1  // never before the end
+                                                                 : std::max<int64_t>(1, std::llround(opt.checkpoint_every / dt));
+  if (!opt.restart_dir.empty()) {
+    // header, CRCs and scenario hash first; then every count is bounded
+    const std::string payload = read_checkpoint(opt.restart_dir / "checkpoint.bin", sc);
+    std::istringstream in(payload, std::ios::binary);
+    try {
+      load_state(in, st);
+      if (st.due.size() != sc.factories.size() || st.pending.size() != sc.factories.size() ||
+          st.inserted.size() != sc.factories.size())
+        throw InputError(fmt::format("checkpoint: has {} factories, scenario {}", st.due.size(), sc.factories.size()));
+      sys.load(in);
+      if (in.peek() != std::char_traits<char>::eof()) throw InputError("checkpoint: bytes after the end of the state");
+    } catch (const InputError& e) {
+      throw bad_value("--restart", (opt.restart_dir / "checkpoint.bin").string(), e.what());
+    }
+  }
 
   // zones: (wall, zone) pairs in order
   std::vector<ZoneKey> zones;
@@ -254,6 +389,15 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
     header.push_back(z + ":deformation_J");
     header.push_back(z + ":impact_mass_kg");
   }
+  for (const auto& r : st.rows)
+    if (r.size() != header.size())
+      throw bad_value("--restart", (opt.restart_dir / "checkpoint.bin").string(),
+                      fmt::format("checkpoint: a time-series row has {} columns, the scenario {}", r.size(), header.size()));
+  // Only now, with every input checked, is the output folder claimed.
+  std::optional<OutputDir> claimed;
+  if (opt.claim) claimed.emplace(out, *opt.claim);
+  std::filesystem::create_directories(out);
+  std::filesystem::create_directories(out / "vtk");
   auto record_row = [&]() {
     std::vector<double> r = {sys.time(), static_cast<double>(sys.size())};
     double mass = 0;
@@ -310,11 +454,14 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
     ++st.frame;
   };
   auto write_checkpoint = [&](double elapsed) {
-    AtomicFile f(out / "checkpoint.bin", true);
     RunState s2 = st;
     s2.run_seconds += elapsed;
-    save_state(f.stream(), s2);
-    sys.save(f.stream());
+    std::ostringstream body(std::ios::binary);
+    save_state(body, s2);
+    sys.save(body);
+    const std::string bytes = checkpoint_bytes(body.str(), hash64(sc));
+    AtomicFile f(out / "checkpoint.bin", true);
+    f.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     f.commit();
   };
 
@@ -387,6 +534,14 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
     return {{"stopped_at_s", sys.time()}, {"checkpoint", (out / "checkpoint.bin").string()}};
   }
   if (prog) prog->finish();
+  // No empty success: a run that simulated nothing, or whose factories
+  // placed no particle at all (and no [[particles]] were given), failed.
+  if (!(sys.time() > 0) || sys.step_count() == 0)
+    throw SimulationError(fmt::format("simulated {} s in {} steps: nothing was simulated", sys.time(), sys.step_count()));
+  if (!sc.factories.empty() && sc.particles.empty() && std::all_of(st.inserted.begin(), st.inserted.end(), [](int64_t v) { return v == 0; }))
+    throw SimulationError(fmt::format("no factory placed a particle in {} s: the rates deliver less than one "
+                                      "particle in their windows, or every insertion overlapped; nothing to report",
+                                      sys.time()));
   if (sc.vtk_every > 0 && (st.particle_frames.empty() || st.particle_frames.back().first < sys.time())) write_frame();
   // outputs
   {
@@ -445,6 +600,13 @@ nlohmann::json run_scenario(const Scenario& sc, const RunOptions& opt) {
   const double run_s = st.run_seconds + elapsed;
   double inserted = 0;
   for (auto v : st.inserted) inserted += static_cast<double>(v);
+  for (size_t k = 0; k < sc.factories.size(); ++k) {
+    const FactorySpec& F = sc.factories[k];
+    const double asked = st.due[k] + static_cast<double>(st.inserted[k]);
+    if (F.count_rate > 0 && st.due[k] >= 1 && st.due[k] > 0.01 * asked)
+      fmt::print(stderr, "warning: factories[{}] ({}): {:.0f} of the particles asked (count_rate) were not placed (the box was full: every insertion attempt overlapped)\n",
+                 k, F.name, st.due[k]);
+  }
   nlohmann::json summary = {{"scenario", sc.file.string()},
                             {"simulated_time_s", sys.time()},
                             {"steps", sys.step_count()},

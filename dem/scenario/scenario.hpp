@@ -5,12 +5,14 @@
 // periodic boundary, time step, output cadence, checkpoint/restart.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "dem/core/system.hpp"
+#include "design/util/output_dir.hpp"
 
 namespace bionicwear::dem {
 
@@ -62,9 +64,17 @@ struct RunOptions {
   std::filesystem::path out_dir;
   double checkpoint_every = 0;  ///< simulated seconds, 0 = none
   std::filesystem::path restart_dir;
-  double stop_at = -1;          ///< stop (as if killed) after this simulated time; < 0 = run to the end
+  std::optional<double> stop_at;  ///< stop (as if killed) after this simulated time; none = run to the end
   bool progress = true;
+  /// When set, out_dir is claimed by these rules (OutputDir) once every
+  /// input (scenario, options, checkpoint) has been checked, and held
+  /// locked for the run.
+  std::optional<OutputClaim> claim;
 };
+
+/// FNV-1a 64 (hex) of the resolved scenario: what a checkpoint and an
+/// output folder are tied to.
+std::string scenario_hash(const Scenario& sc);
 
 /// Runs a scenario and writes summary.json, timeseries.csv, zones.csv,
 /// VTK frames and .pvd collections under out_dir.  Returns the summary.

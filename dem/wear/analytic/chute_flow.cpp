@@ -57,7 +57,20 @@ ChuteFlowResult roberts_chute_wear(const ChuteFlowInputs& in) {
 
   const double r = in.radius_m, mu = in.friction, g = in.gravity_m_s2;
   ChuteFlowResult res{};
+  // Inputs whose squares or exponentials overflow the double range (v0 =
+  // 1e200: v0^2 = inf) make Gamma and the integrand inf/NaN: refuse them
+  // naming the input, before the quadrature sees them.
+  require(std::isfinite(in.entry_speed_m_s * in.entry_speed_m_s * std::exp(2.0 * mu * kPi)), "v0",
+          in.entry_speed_m_s,
+          fmt::format("v0^2 exp(2 mu_e pi) overflows the double range (mu_e = {}); rule: v0^2 exp(2 mu_e pi) <= "
+                      "1.8e308",
+                      mu));
+  require(std::isfinite(std::exp(2.0 * mu * kPi)), "mu_e", mu, "exp(2 mu_e pi) overflows the double range (rule: mu_e <= 112)");
+  require(std::isfinite(2.0 * g * r * (1.0 + 3.0 * mu) * (4.0 * mu * mu + 1.0) * std::exp(2.0 * mu * kPi)), "R1", r,
+          fmt::format("R1 g (with g = {}, mu_e = {}) overflows the double range", g, mu));
   res.gamma_m2_s2 = chute_gamma(r, mu, g, in.entry_speed_m_s, t0);
+  require(std::isfinite(res.gamma_m2_s2), "v0", in.entry_speed_m_s,
+          "gives a non-finite Gamma (Eq. 6.3): the inputs overflow the double range");
   const auto v2 = [&](double t) { return chute_v2(r, mu, g, res.gamma_m2_s2, t); };
 
   // The stream must keep moving from first contact to the end of the zone.

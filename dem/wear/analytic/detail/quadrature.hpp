@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 #include <stdexcept>
+#include <string>
 
 namespace bionicwear::analytic::detail {
 
@@ -42,17 +43,29 @@ inline void gk15(const std::function<double(double)>& f, double a, double b, dou
 
 /// Integrates f over [a, b] to |error| <= max(abs_tol, rel_tol |I|) by
 /// recursive bisection of the interval.  Throws std::runtime_error if the
-/// tolerance is not met within max_depth bisections.
+/// tolerance is not met within max_depth bisections, std::domain_error if
+/// the integrand or an estimate is NaN or infinite.
 inline QuadratureResult integrate_adaptive(const std::function<double(double)>& f, double a, double b,
                                            double rel_tol = 1e-12, double abs_tol = 0.0,
                                            int max_depth = 30) {
   QuadratureResult r{0.0, 0.0, 0};
+  if (!std::isfinite(a) || !std::isfinite(b))
+    throw std::domain_error("adaptive quadrature: the interval is not finite");
   double whole, whole_err;
   gk15(f, a, b, whole, whole_err);
   r.evaluations = 15;
+  // A NaN or infinite estimate never meets a tolerance: bisecting it would
+  // run to max_depth in every branch (2^30 subintervals).  Stop at once.
+  const auto not_finite = [](double lo, double hi, double est, double err) {
+    if (std::isfinite(est) && std::isfinite(err)) return;
+    throw std::domain_error("adaptive quadrature: the integrand is not finite (NaN or inf) on [" + std::to_string(lo) +
+                            ", " + std::to_string(hi) + "] (the inputs overflow the double range)");
+  };
+  not_finite(a, b, whole, whole_err);
   const double tol = std::max(abs_tol, rel_tol * std::fabs(whole));
   std::function<void(double, double, double, double, double, int)> rec =
       [&](double lo, double hi, double est, double est_err, double local_tol, int depth) {
+        not_finite(lo, hi, est, est_err);
         if (est_err <= local_tol || depth >= max_depth) {
           if (est_err > local_tol) throw std::runtime_error("adaptive quadrature did not converge");
           r.value += est;
