@@ -60,12 +60,12 @@ ChuteFlowResult roberts_chute_wear(const ChuteFlowInputs& in) {
   // Inputs whose squares or exponentials overflow the double range (v0 =
   // 1e200: v0^2 = inf) make Gamma and the integrand inf/NaN: refuse them
   // naming the input, before the quadrature sees them.
+  require(std::isfinite(std::exp(2.0 * mu * kPi)), "mu_e", mu, "exp(2 mu_e pi) overflows the double range (rule: mu_e <= 112)");
   require(std::isfinite(in.entry_speed_m_s * in.entry_speed_m_s * std::exp(2.0 * mu * kPi)), "v0",
           in.entry_speed_m_s,
           fmt::format("v0^2 exp(2 mu_e pi) overflows the double range (mu_e = {}); rule: v0^2 exp(2 mu_e pi) <= "
                       "1.8e308",
                       mu));
-  require(std::isfinite(std::exp(2.0 * mu * kPi)), "mu_e", mu, "exp(2 mu_e pi) overflows the double range (rule: mu_e <= 112)");
   require(std::isfinite(2.0 * g * r * (1.0 + 3.0 * mu) * (4.0 * mu * mu + 1.0) * std::exp(2.0 * mu * kPi)), "R1", r,
           fmt::format("R1 g (with g = {}, mu_e = {}) overflows the double range", g, mu));
   res.gamma_m2_s2 = chute_gamma(r, mu, g, in.entry_speed_m_s, t0);
