@@ -508,6 +508,15 @@ Scenario load_scenario(const std::filesystem::path& file) {
     mesher::WallMesh mesh;
     nlohmann::json jw = {{"name", name}, {"material", sc.materials[mat].name}};
     const double h = w.num("mesh_size", 0.0);
+    // the primitives name their keys relative to the wall ("mesh_size",
+    // "box.max"): prefix the wall's path
+    auto in_wall = [&](const auto& make) {
+      try {
+        return make();
+      } catch (const InputError& e) {
+        throw InputError(w.key("") + e.what());
+      }
+    };
     auto need_h = [&] { require(h > 0, w.key("mesh_size"), h, "must be > 0 (m) for a primitive wall"); };
     if (w.has("stl")) {
       std::filesystem::path p = w.str("stl");
@@ -530,21 +539,24 @@ Scenario load_scenario(const std::filesystem::path& file) {
       require(norm(v) > 0, P.key("v"), fmt::format("[{}, {}, {}]", v.x, v.y, v.z), "must be non-zero (an edge of the plane)");
       require(norm(cross(u, v)) > 1e-9 * norm(u) * norm(v), P.key("v"), fmt::format("[{}, {}, {}]", v.x, v.y, v.z),
               "must not be parallel to u (the plane would have no area)");
-      mesh = make_plane(P.vec("origin"), u, v, h);
+      mesh = in_wall([&] { return make_plane(P.vec("origin"), u, v, h); });
       jw["plane"] = {{"origin", j3(P.vec("origin"))}, {"u", j3(P.vec("u"))}, {"v", j3(P.vec("v"))}};
     } else if (w.has("box")) {
       const Tbl B = w.sub("box");
       B.allow({"min", "max", "inside"});
       need_h();
-      mesh = make_box(B.vec("min"), B.vec("max"), h, B.boolean("inside", true));
+      mesh = in_wall([&] { return make_box(B.vec("min"), B.vec("max"), h, B.boolean("inside", true)); });
       jw["box"] = {{"min", j3(B.vec("min"))}, {"max", j3(B.vec("max"))}, {"inside", B.boolean("inside", true)}};
     } else {
       const Tbl C = w.sub("cylinder");
       C.allow({"base", "axis", "radius", "length", "segments", "caps", "inside"});
       need_h();
-      mesh = make_cylinder(C.vec("base"), C.vec("axis"), C.num("radius"), C.num("length"),
-                           static_cast<int>(C.integer("segments", 64)), h, C.boolean("caps", true),
-                           C.boolean("inside", true));
+      const int64_t seg = C.integer("segments", 64);
+      require(seg >= 3 && seg <= 1000000, C.key("segments"), seg, "must lie in [3, 1e6]");
+      mesh = in_wall([&] {
+        return make_cylinder(C.vec("base"), C.vec("axis"), C.num("radius"), C.num("length"), static_cast<int>(seg), h,
+                             C.boolean("caps", true), C.boolean("inside", true));
+      });
       jw["cylinder"] = {{"base", j3(C.vec("base"))}, {"axis", j3(C.vec("axis"))}, {"radius", C.num("radius")},
                         {"length", C.num("length")}, {"segments", C.integer("segments", 64)},
                         {"caps", C.boolean("caps", true)}, {"inside", C.boolean("inside", true)}};

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "design/util/error.hpp"
 
 namespace bionicwear::dem {
@@ -21,9 +23,12 @@ void append(mesher::WallMesh& dst, const mesher::WallMesh& src, mesher::ZoneId z
 
 mesher::WallMesh make_plane(const Vec3& origin, const Vec3& u, const Vec3& v, double h) {
   require(h > 0, "mesh_size", h, "must be > 0 (m)");
-  const int nu = std::max(1, static_cast<int>(std::ceil(norm(u) / h - 1e-9)));
-  const int nv = std::max(1, static_cast<int>(std::ceil(norm(v) / h - 1e-9)));
-  require(static_cast<double>(nu) * nv <= 2e7, "mesh_size", h, "gives more than 4e7 triangles");
+  // Limit: at most 4e7 triangles per plane, checked in doubles before the
+  // counts are cast to int (a huge edge / h would overflow the int).
+  const double du = std::max(1.0, std::ceil(norm(u) / h - 1e-9));
+  const double dv = std::max(1.0, std::ceil(norm(v) / h - 1e-9));
+  require(du * dv <= 2e7, "mesh_size", h, "gives more than 4e7 triangles");
+  const int nu = static_cast<int>(du), nv = static_cast<int>(dv);
   mesher::WallMesh m;
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i <= nu; ++i) add_vertex(m, origin + u * (double(i) / nu) + v * (double(j) / nv));
@@ -68,7 +73,12 @@ mesher::WallMesh make_cylinder(const Vec3& base, const Vec3& axis_in, double R, 
   require(norm2(k) > 0, "cylinder.axis", 0, "must be non-zero");
   const Vec3 t0 = std::fabs(k.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
   const Vec3 e1 = normalized(cross(k, t0)), e2 = cross(k, e1);
-  const int nl = std::max(1, static_cast<int>(std::ceil(L / h - 1e-9)));
+  // Limit: at most 4e7 triangles (mantle and caps), checked before the
+  // ring count is cast to int.
+  const double dl = std::max(1.0, std::ceil(L / h - 1e-9));
+  require(2.0 * seg * (dl + 1) <= 4e7, "mesh_size", h,
+          fmt::format("gives more than 4e7 triangles ({} segments x {:.3g} rings x 2)", seg, dl));
+  const int nl = static_cast<int>(dl);
   mesher::WallMesh m;
   for (int j = 0; j <= nl; ++j)
     for (int i = 0; i < seg; ++i) {

@@ -139,6 +139,17 @@ std::vector<hostile::Case> cases() {
   c.push_back(sim("plane_u_parallel_v", tiny("v = [0.0, 0.08, 0.0]", "v = [0.16, 0.0, 0.0]"),
                   {"walls[0].plane.v", "0.16", "parallel to u"}));
   c.push_back(sim("plane_u_zero", tiny("u = [0.08, 0.0, 0.0]", "u = [0.0, 0.0, 0.0]"), {"walls[0].plane.u", "non-zero"}));
+  {
+    const std::string plane = "plane = { origin = [-0.04, -0.04, 0.0], u = [0.08, 0.0, 0.0], v = [0.0, 0.08, 0.0] }";
+    c.push_back(sim("plane_mesh_too_fine", tiny("mesh_size = 0.005", "mesh_size = 1e-7"),
+                    {"walls[0].mesh_size", "1e-07", "4e7 triangles"}));
+    c.push_back(sim("cylinder_segments_wrap",
+                    tiny(plane, "cylinder = { base = [0.0, 0.0, -0.05], axis = [0.0, 0.0, 1.0], radius = 0.05, "
+                                "length = 0.1, segments = 4294967299 }"),
+                    {"walls[0].cylinder.segments", "4294967299", "[3, 1e6]"}));
+    c.push_back(sim("box_inverted", tiny(plane, "box = { min = [0.05, -0.05, -0.05], max = [-0.05, 0.05, 0.05] }"),
+                    {"walls[0].box.max", "must exceed box.min"}));
+  }
   c.push_back(sim("unknown_key", simulation("dt_rayleigh_fraction = 0.5\nfoo = 1\n"), {"simulation.foo", "unknown key"}));
   // --- no empty success, bounds before work ------------------------------
   c.push_back(sim("dt_1e-300", simulation("dt = 1e-300\n"), {"simulation.dt", "1e-300", "above the limit of 1e+09 steps"}));
