@@ -155,6 +155,13 @@ std::vector<hostile::Case> cases() {
   c.push_back(sim("dt_1e-300", simulation("dt = 1e-300\n"), {"simulation.dt", "1e-300", "above the limit of 1e+09 steps"}));
   c.push_back(sim("radius_1e9", tiny("radii = [0.002, 0.003]", "radii = [1e9]"),
                   {"simulation.dt_rayleigh_fraction", "factories[0].radii = 1000000000", "0 steps"}));
+  // decidable only by running (the factory's one insertion at t = 0 owes
+  // 0.8 particles, its next one falls after its stop): exit 4, not an
+  // empty success
+  c.push_back(sim("factory_delivers_nothing",
+                  tiny2("count_rate = 20000.0", "count_rate = 80.0", "interval = 0.002\nstop = 0.01",
+                        "interval = 0.01\nstop = 0.005"),
+                  {"no factory placed a particle"}, "", 4));
   c.push_back(sim("duration_above_step_limit", tiny("duration = 0.03", "duration = 1e5"),
                   {"simulation.dt_rayleigh_fraction", "steps", "above the limit of 1e+09"}));
   c.push_back(sim("particles_above_limit", tiny2("duration = 0.03", "duration = 1000.0", "stop = 0.01\n", "stop = 1000.0\n"),
