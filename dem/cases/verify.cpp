@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "dem/contact/timestep.hpp"
-#include "dem/core/number.hpp"
+#include "design/util/params.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
 #include "dem/wear/analytic/contact_models.hpp"
@@ -16,7 +16,7 @@ namespace bionicwear::dem {
 
 void CaseParams::apply(const std::map<std::string, std::string>& o) {
   for (const auto& [k, v] : o) {
-    const double x = parse_input_number(k, v);
+    const double x = parse_number(k, v);
     if (k == "radius_m") radius_m = x;
     else if (k == "density_kg_m3") density_kg_m3 = x;
     else if (k == "shear_modulus_Pa") shear_modulus_pa = x;

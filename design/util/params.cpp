@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "design/util/error.hpp"
 
@@ -13,12 +14,16 @@ double parse_number(const std::string& key, const std::string& text) {
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0') throw bad_value(key, "'" + text + "'", "not a finite number");
-  if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1.0))
-    throw bad_value(key, "'" + text + "'", "beyond the largest finite number (1.8e308)");
-  if (errno == ERANGE)
-    throw bad_value(key, "'" + text + "'",
-                    "below the smallest normal number (2.2e-308): write 0 or a value of a physical size");
+  const std::string shown = "'" + text + "'";
+  if (end == text.c_str() || *end != '\0') throw bad_value(key, shown, "not a finite number");
+  if (std::isnan(v) || (std::isinf(v) && errno != ERANGE)) throw bad_value(key, shown, "not a finite number (nan/inf)");
+  if (std::isinf(v) || (errno == ERANGE && std::fabs(v) >= 1.0))
+    throw bad_value(key, shown, "out of the range of a double (rule: |x| <= 1.8e308)");
+  if (v != 0 && std::fabs(v) < std::numeric_limits<double>::min())
+    throw bad_value(key, shown, "is finite but subnormal (0 < |x| < 2.2e-308, below the smallest normal double): "
+                                "use 0 or a value of magnitude >= 2.2e-308");
+  if (errno == ERANGE && v == 0)
+    throw bad_value(key, shown, "underflows to 0 (|x| < 4.9e-324, below the smallest double): use 0 if 0 is meant");
   return v;
 }
 

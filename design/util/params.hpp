@@ -7,8 +7,9 @@
 
 namespace bionicwear {
 
-/// Parses a whole string as a finite double; throws InputError
-/// "KEY = TEXT: not a number" otherwise (trailing junk is rejected).
+/// Parses a whole string as a finite, normal (or zero) double; throws
+/// InputError naming the rule it breaks: not a number (trailing junk
+/// included), nan/inf, out of a double's range, subnormal.
 double parse_number(const std::string& key, const std::string& text);
 
 /// Splits "k=v" tokens into a map.  Throws InputError on a token without

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dem/core/number.hpp"
+#include "design/util/params.hpp"
 #include "dem/wear/analytic/chute_flow.hpp"
 #include "dem/wear/analytic/detail/quadrature.hpp"
 #include "design/util/error.hpp"
@@ -40,13 +40,13 @@ TEST(InputNumbers, RobertsChuteRefusesOverflowingInputs) {
 }
 
 TEST(InputNumbers, EachTextIsRefusedByTheRuleItBreaks) {
-  using bionicwear::dem::parse_input_number;
-  EXPECT_EQ(parse_input_number("k", "2.5"), 2.5);
-  EXPECT_EQ(parse_input_number("k", "0"), 0.0);
-  EXPECT_EQ(parse_input_number("k", "2.3e-308"), 2.3e-308);
+  using bionicwear::parse_number;
+  EXPECT_EQ(parse_number("k", "2.5"), 2.5);
+  EXPECT_EQ(parse_number("k", "0"), 0.0);
+  EXPECT_EQ(parse_number("k", "2.3e-308"), 2.3e-308);
   auto message = [&](const std::string& text) {
     try {
-      parse_input_number("k", text);
+      parse_number("k", text);
     } catch (const InputError& e) {
       return std::string(e.what());
     }

@@ -53,7 +53,7 @@ std::vector<Case> cases() {
       {"optimize_without_out", {}, "optimize " + q, 2, {"--out"}},
       {"unknown_flag", {}, "study x.toml -o o --frobnicate", 2, {"--frobnicate"}},
       {"number_subnormal", {}, "analytic roberts-chute v0=1e-320", 2, {"v0", "1e-320", "smallest normal"}},
-      {"number_overflow", {}, "analytic roberts-chute v0=1e400", 2, {"v0", "1e400", "largest finite"}},
+      {"number_overflow", {}, "analytic roberts-chute v0=1e400", 2, {"v0", "1e400", "range of a double"}},
       {"number_with_unit", {}, "analytic roberts-chute v0=5m/s", 2, {"v0", "not a finite number"}},
       // -- mesh: outputs
       {"mesh_onto_fifo", {{"fifo:pipe.stl", ""}}, "mesh '" + kSmooth + "' -o pipe.stl", 2, {"pipe.stl", "FIFO"}},

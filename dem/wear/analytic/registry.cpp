@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "dem/core/number.hpp"
+#include "design/util/params.hpp"
 #include "design/util/error.hpp"
 #include "design/util/params.hpp"
 
@@ -110,7 +110,7 @@ Inputs resolve_inputs(const Model& model, const std::map<std::string, std::strin
       throw bad_value(key, text,
                       fmt::format("unknown parameter of model {} (parameters: {})", model.name,
                                   parameter_names(model)));
-    numeric[key] = dem::parse_input_number(key, text);
+    numeric[key] = parse_number(key, text);
   }
   return resolve(model, numeric);
 }
