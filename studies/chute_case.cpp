@@ -536,8 +536,8 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   // triangles are tested (results do not depend on them, docs/dem.md), so
   // the skin is a speed setting: 0.3 r_max (1.2 mm) measured 1-6 % (S3)
   // and 2 % (S4) faster than 0.4 r_max, 0.6 / 0.8 r_max 7 / 25 % slower
-  // (fast cases, session 7: the rebuilds saved do not pay for the longer
-  // lists).
+  // (fast cases: the rebuilds saved do not pay for the longer lists;
+  // docs/benchmarks.md).
   const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
   sp.skin = fid.skin_m > 0 ? fid.skin_m : 0.3 * rmax;
   // The wall candidates' skin: 0.5-1x the pair skin measured alike, 2 / 3 /

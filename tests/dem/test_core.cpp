@@ -513,9 +513,9 @@ TEST(Determinism, WallForceTotalsDoNotDependOnTheThreads) {
 
 TEST(Determinism, ResultsDoNotDependOnWhenTheListsAreRebuilt) {
   // The lists only decide which pairs and triangles are tested, so a run
-  // that rebuilds them every step must give the same state to the last bit.
-  // (Until session 6 a pair that separated right at a rebuild kept its
-  // tangential spring and met again with it.)
+  // that rebuilds them every step must give the same state to the last bit
+  // (a pair that separates right at a rebuild must not keep its tangential
+  // spring when it meets again).
   System a = pile(5);
   a.run_steps(25000);  // 50 ms: the pile has landed and settles
   System b = pile(5);

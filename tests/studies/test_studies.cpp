@@ -85,7 +85,7 @@ TEST(StudyFile, ShippedStudiesParse) {
   for (const auto& e : fs::directory_iterator(kStudies)) {
     const std::string f = e.path().filename().string();
     // every study file shipped (the optimisations' have their own test;
-    // tmp_* are a session's scratch studies, ignored by git)
+    // tmp_* are local scratch studies, ignored by git)
     if (e.path().extension() != ".toml" || f.rfind("opt_", 0) == 0 || f.rfind("tmp_", 0) == 0) continue;
     SCOPED_TRACE(f);
     ++n;
