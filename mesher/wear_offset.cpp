@@ -181,30 +181,26 @@ std::vector<double> smooth_depth(const WallMesh& m, const std::vector<double>& d
     const auto c = hash.cell(tri[i].centroid);
     hash.cells[CentroidHash::key(c[0], c[1], c[2])].push_back(i);
   }
-  // Each worn triangle j scatters its volume A_j d_j over the triangles i
-  // near it (tent weight, same facing), in proportion to A_i w_ij: Σ A d is
-  // kept exactly.
-  std::vector<std::pair<std::uint32_t, double>> nb;
-  for (std::uint32_t j = 0; j < tri.size(); ++j) {
-    if (!(depth[j] > 0)) continue;
-    nb.clear();
-    double wsum = 0;
-    hash.near(tri[j].centroid, [&](std::uint32_t i) {
+  // Each triangle takes the area- and tent-weighted mean of the depths
+  // around it (same facing), which keeps a uniform field uniform; a global
+  // factor then restores Σ A d exactly.
+  double booked = 0, spread = 0;
+  for (std::uint32_t i = 0; i < tri.size(); ++i) {
+    double num = 0, den = 0;
+    hash.near(tri[i].centroid, [&](std::uint32_t j) {
       if (dot(tri[i].normal, tri[j].normal) < 0.5) return;
       const double d = norm(sub(tri[i].centroid, tri[j].centroid));
       if (d >= radius) return;
-      const double w = tri[i].area * (1 - d / radius);
-      nb.emplace_back(i, w);
-      wsum += w;
+      const double w = tri[j].area * (1 - d / radius);
+      num += w * depth[j];
+      den += w;
     });
-    const double vol = tri[j].area * depth[j];
-    if (wsum <= 0) {
-      out[j] += depth[j];
-      continue;
-    }
-    for (const auto& [i, w] : nb)
-      if (tri[i].area > 0) out[i] += vol * w / wsum / tri[i].area;
+    out[i] = den > 0 ? num / den : depth[i];
+    booked += tri[i].area * depth[i];
+    spread += tri[i].area * out[i];
   }
+  if (spread > 0)
+    for (double& d : out) d *= booked / spread;
   return out;
 }
 

@@ -76,7 +76,8 @@ WallMesh removal_region(const WallMesh& mesh, const std::vector<double>& depth_m
 double signed_volume(const WallMesh& mesh);
 
 /// Per-triangle depth spread over `radius_m` among triangles facing the
-/// same way (normals within 60°), conserving Σ A d exactly.
+/// same way (normals within 60°): a tent-weighted mean that keeps a uniform
+/// depth uniform, scaled to conserve Σ A d exactly.
 std::vector<double> smooth_depth(const WallMesh& mesh, const std::vector<double>& depth_m, double radius_m);
 
 /// Offsets the closed, outward `solid` inwards by `depth_m` (one value ≥ 0

@@ -184,16 +184,17 @@ std::vector<std::array<double, 3>> thickness_directions(const WallMesh& solid0, 
 /// direction.  Worn along its normal at a depth rate r, a surface that is a
 /// height field over the liner drops at r / cos(theta), theta the lean of
 /// its normal from the thickness direction (the level-set equation of a
-/// receding surface).  A vertex takes the least of its faces' drops: on a
-/// smooth patch they agree, and at a concave edge (a convex's foot on the
-/// plate) the edge recedes with the flatter face, as the faces' offsets
-/// meet there (a steep flank recedes sideways, not into the plate).  The
-/// worn surface stays a height field, so a convex worn flat never folds;
-/// the lean is capped at cos(theta) = 0.2.
+/// receding surface).  At a vertex, r is the area-weighted rate of its
+/// faces and the lean that of its flattest face: on a smooth patch the
+/// faces agree, and at a concave edge (a convex's foot on the plate) the
+/// edge recedes with the flatter face, as the faces' offsets meet there (a
+/// steep flank recedes sideways, not into the plate).  The worn surface
+/// stays a height field, so a convex worn flat never folds; the lean is
+/// capped at cos(theta) = 0.2.
 std::vector<double> drop_rates(const WallMesh& wall, const std::vector<double>& rate,
                                const std::vector<std::array<double, 3>>& dir) {
-  std::vector<double> drop(wall.vertices.size(), 1e300);
-  std::vector<char> seen(wall.vertices.size(), 0);
+  std::vector<double> vol(wall.vertices.size(), 0.0), area(wall.vertices.size(), 0.0),
+      flattest(wall.vertices.size(), 0.2);
   for (std::size_t j = 0; j < wall.triangles.size(); ++j) {
     const auto& f = wall.triangles[j];
     const auto &a = wall.vertices[f[0]], &b = wall.vertices[f[1]], &c = wall.vertices[f[2]];
@@ -204,14 +205,29 @@ std::vector<double> drop_rates(const WallMesh& wall, const std::vector<double>& 
     if (!(len > 0)) continue;
     double cos_lean = 0;
     for (auto v : f) cos_lean += (n[0] * dir[v][0] + n[1] * dir[v][1] + n[2] * dir[v][2]) / (3 * len);
-    const double dj = rate[j] / std::max(cos_lean, 0.2);
     for (auto v : f) {
-      drop[v] = std::min(drop[v], dj);
-      seen[v] = 1;
+      vol[v] += 0.5 * len * rate[j];
+      area[v] += 0.5 * len;
+      flattest[v] = std::max(flattest[v], cos_lean);
+    }
+  }
+  std::vector<double> drop(wall.vertices.size(), 0.0);
+  for (std::size_t v = 0; v < drop.size(); ++v)
+    if (area[v] > 0) drop[v] = vol[v] / area[v] / flattest[v];
+  // One pass of averaging over each vertex's faces damps what a single
+  // vertex would otherwise run away with (a dip deepens faster under its
+  // own lean: an explicit step must not feed that back at the mesh size).
+  std::vector<double> sum(drop.size(), 0.0), weight(drop.size(), 0.0);
+  for (std::size_t j = 0; j < wall.triangles.size(); ++j) {
+    const auto& f = wall.triangles[j];
+    const double mean = (drop[f[0]] + drop[f[1]] + drop[f[2]]) / 3;
+    for (auto v : f) {
+      sum[v] += mean;
+      weight[v] += 1;
     }
   }
   for (std::size_t v = 0; v < drop.size(); ++v)
-    if (!seen[v]) drop[v] = 0;
+    if (weight[v] > 0) drop[v] = sum[v] / weight[v];
   return drop;
 }
 
@@ -595,9 +611,9 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const W
       depth[j] = rate[j] * dt;
       rec.booked_volume_m3 += tri_area(wall, j) * depth[j];
     }
-    // The least-drop rule under-removes at concave edges (the faces' offsets
-    // overlap there): the drops are scaled, uniformly, until the liner loses
-    // the volume booked (two secant steps; the factor is reported).
+    // The drops are scaled, uniformly, until the liner loses the volume
+    // booked (the flattest-face lean under-removes a little at concave
+    // edges, where the faces' offsets overlap; the factor is reported).
     const double v_before = mesher::signed_volume(solid);
     const std::vector<std::array<double, 3>> before(solid.vertices.begin(),
                                                     solid.vertices.begin() + static_cast<std::ptrdiff_t>(top.nv));

@@ -91,6 +91,7 @@ TEST(Life, EveryEpochRemovesWhatItBooks) {
     ASSERT_GT(e.booked_volume_m3, 0);
     if (!e.worn_through) {
       EXPECT_NEAR(e.removed_volume_m3 / e.booked_volume_m3, 1.0, 0.02) << "epoch " << e.epoch;
+      EXPECT_NEAR(e.volume_correction, 1.0, 0.1) << "epoch " << e.epoch;
     }
   }
   // The convexes go before the plate: none stands when it wears through.
