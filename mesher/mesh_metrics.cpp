@@ -2,18 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include "mesher/vec3.hpp"
 #include <limits>
 #include <unordered_map>
 
 namespace bionicwear::mesher {
 namespace {
-using V3 = std::array<double, 3>;
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 cross(const V3& a, const V3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const V3& a) { return std::sqrt(dot(a, a)); }
+using vec::V3;
+using vec::cross;
+using vec::dot;
+using vec::norm;
+using vec::sub;
 V3 tri_cross(const WallMesh& m, std::size_t f) {
   const auto& t = m.triangles[f];
   return cross(sub(m.vertices[t[1]], m.vertices[t[0]]), sub(m.vertices[t[2]], m.vertices[t[0]]));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+
+#include "mesher/vec3.hpp"
 #include <cstdint>
 #include <map>
 #include <unordered_map>
@@ -17,14 +19,11 @@
 namespace bionicwear::mesher {
 namespace {
 
-using V3 = std::array<double, 3>;
-
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 cross(const V3& a, const V3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const V3& a) { return std::sqrt(dot(a, a)); }
+using vec::V3;
+using vec::cross;
+using vec::dot;
+using vec::norm;
+using vec::sub;
 
 struct TriInfo {
   V3 centroid, normal;

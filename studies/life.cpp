@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "design/util/atomic_file.hpp"
+#include "dem/core/binary_io.hpp"
 #include "design/util/error.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
@@ -233,66 +234,36 @@ std::vector<double> drop_rates(const WallMesh& wall, const std::vector<double>& 
 
 // ------------------------------------------------------------ persistence --
 
-struct BinWriter {
-  std::string buf;
-  template <typename T>
-  void put(const T& v) {
-    buf.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <typename T>
-  void vec(const std::vector<T>& v) {
-    put<std::uint64_t>(v.size());
-    buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-  }
-};
-struct BinReader {
-  std::string buf;
-  std::size_t pos = 0;
-  fs::path file;
-  template <typename T>
-  T get() {
-    if (pos + sizeof(T) > buf.size()) throw InputError(file.string() + ": truncated life state; remove the epoch");
-    T v;
-    std::memcpy(&v, buf.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  template <typename T>
-  std::vector<T> vec() {
-    const auto n = get<std::uint64_t>();
-    if (n > (buf.size() - pos) / sizeof(T)) throw InputError(file.string() + ": truncated life state; remove the epoch");
-    std::vector<T> v(n);
-    std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
-    pos += n * sizeof(T);
-    return v;
-  }
-};
-BinReader read_bin(const fs::path& p, std::uint32_t magic) {
+namespace bin = dem::bin;
+constexpr std::uint32_t kSolidMagic = 0x4c494631, kStateMagic = 0x4c494632;
+
+std::istringstream open_bin(const fs::path& p, std::uint32_t magic) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
-  BinReader r{ss.str(), 0, p};
-  if (r.get<std::uint32_t>() != magic) throw InputError(p.string() + ": not a life state file of this version");
+  std::istringstream r(ss.str());
+  std::uint32_t m = 0;
+  bin::get(r, m, "life state");
+  if (m != magic) throw InputError(p.string() + ": not a life state file of this version; remove the design's folder");
   return r;
 }
-constexpr std::uint32_t kSolidMagic = 0x4c494631, kStateMagic = 0x4c494632;
 
 void write_solid(const fs::path& p, const WallMesh& m) {
-  BinWriter w;
-  w.put(kSolidMagic);
-  w.vec(m.vertices);
-  w.vec(m.triangles);
-  w.vec(m.zone);
-  w.vec(m.surface_coords);
-  write_file_atomic(p, w.buf);
+  std::ostringstream o;
+  bin::put(o, kSolidMagic);
+  bin::putv(o, m.vertices);
+  bin::putv(o, m.triangles);
+  bin::putv(o, m.zone);
+  bin::putv(o, m.surface_coords);
+  write_file_atomic(p, o.str());
 }
 WallMesh read_solid(const fs::path& p) {
-  BinReader r = read_bin(p, kSolidMagic);
+  std::istringstream r = open_bin(p, kSolidMagic);
   WallMesh m;
-  m.vertices = r.vec<std::array<double, 3>>();
-  m.triangles = r.vec<std::array<std::uint32_t, 3>>();
-  m.zone = r.vec<mesher::ZoneId>();
-  m.surface_coords = r.vec<std::array<double, 3>>();
+  bin::getv(r, m.vertices, "vertex", "life geometry");
+  bin::getv(r, m.triangles, "triangle", "life geometry");
+  bin::getv(r, m.zone, "zone", "life geometry");
+  bin::getv(r, m.surface_coords, "surface coordinate", "life geometry");
   m.zone_names = design::zone_names();
   for (const auto& f : m.triangles)
     for (auto v : f)
@@ -307,21 +278,21 @@ struct ChainState {
   double service_s = 0;
 };
 void write_state(const fs::path& p, const ChainState& s) {
-  BinWriter w;
-  w.put(kStateMagic);
-  w.vec(s.vertices);
-  w.vec(s.depth);
-  w.vec(s.particles);
-  w.put(s.service_s);
-  write_file_atomic(p, w.buf);
+  std::ostringstream o;
+  bin::put(o, kStateMagic);
+  bin::putv(o, s.vertices);
+  bin::putv(o, s.depth);
+  bin::putv(o, s.particles);
+  bin::put(o, s.service_s);
+  write_file_atomic(p, o.str());
 }
 ChainState read_state(const fs::path& p) {
-  BinReader r = read_bin(p, kStateMagic);
+  std::istringstream r = open_bin(p, kStateMagic);
   ChainState s;
-  s.vertices = r.vec<std::array<double, 3>>();
-  s.depth = r.vec<double>();
-  s.particles = r.vec<CaseParticle>();
-  s.service_s = r.get<double>();
+  bin::getv(r, s.vertices, "vertex", "life state");
+  bin::getv(r, s.depth, "depth", "life state");
+  bin::getv(r, s.particles, "particle", "life state");
+  bin::get(r, s.service_s, "life state");
   return s;
 }
 

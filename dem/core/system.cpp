@@ -1,5 +1,7 @@
 #include "dem/core/system.hpp"
 
+#include "dem/core/binary_io.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -1383,45 +1385,11 @@ void System::run_steps(int64_t nsteps) {
 // Checkpoint (binary, native endianness, versioned).
 namespace {
 constexpr uint64_t kMagic = 0x42574445'4d434b32ULL;  // "BWDEMCK2" (8 wall slots per particle)
-template <typename T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <typename T>
-void get(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!in) throw InputError("checkpoint: truncated file");
-}
-template <typename T>
-void putv(std::ostream& o, const std::vector<T>& v) {
-  put<uint64_t>(o, v.size());
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-// Bytes left in `in` (the checkpoint payload is read from memory): every
-// count read from a checkpoint is checked against it before allocating.
-uint64_t bytes_left(std::istream& in) {
-  const auto here = in.tellg();
-  if (here < 0) return 0;
-  in.seekg(0, std::ios::end);
-  const auto end = in.tellg();
-  in.seekg(here);
-  return end > here ? static_cast<uint64_t>(end - here) : 0;
-}
-void check_count(std::istream& in, uint64_t n, size_t elem, const char* what) {
-  const uint64_t left = bytes_left(in);
-  if (n > left / elem)
-    throw InputError(fmt::format("checkpoint: corrupt {} count {} (the {} bytes left hold at most {})", what, n, left,
-                                 left / elem));
-}
-template <typename T>
-void getv(std::istream& in, std::vector<T>& v, const char* what = "array") {
-  uint64_t n = 0;
-  get(in, n);
-  check_count(in, n, sizeof(T), what);
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  if (!in) throw InputError("checkpoint: truncated file");
-}
+using bin::check_count;
+using bin::get;
+using bin::getv;
+using bin::put;
+using bin::putv;
 }  // namespace
 
 void System::save(std::ostream& o) const {

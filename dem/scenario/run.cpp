@@ -15,6 +15,7 @@
 #include <zlib.h>
 
 #include "dem/contact/wear.hpp"
+#include "dem/core/binary_io.hpp"
 #include "dem/io/particle_vtk.hpp"
 #include "dem/scenario/scenario.hpp"
 #include "design/util/atomic_file.hpp"
@@ -41,40 +42,12 @@ struct RunState {
   int64_t frame = 0;
 };
 
-template <typename T>
-void put(std::ostream& o, const T& v) { o.write(reinterpret_cast<const char*>(&v), sizeof(T)); }
-template <typename T>
-void get(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-  if (!in) throw InputError("checkpoint: truncated file");
-}
-// Bytes left in the payload (read from memory): every count read from a
-// checkpoint is checked against it before anything is allocated.
-uint64_t bytes_left(std::istream& in) {
-  const auto here = in.tellg();
-  if (here < 0) return 0;
-  in.seekg(0, std::ios::end);
-  const auto end = in.tellg();
-  in.seekg(here);
-  return end > here ? static_cast<uint64_t>(end - here) : 0;
-}
-void check_count(std::istream& in, uint64_t n, size_t elem, const char* what) {
-  const uint64_t left = bytes_left(in);
-  if (n > left / elem)
-    throw InputError(fmt::format("checkpoint: corrupt {} count {} (the {} bytes left hold at most {})", what, n, left,
-                                 left / elem));
-}
-void put_str(std::ostream& o, const std::string& s) { put<uint64_t>(o, s.size()); o.write(s.data(), static_cast<std::streamsize>(s.size())); }
-std::string get_str(std::istream& in) {
-  uint64_t n = 0;
-  get(in, n);
-  if (n > (1u << 30)) throw InputError("checkpoint: corrupt string");
-  check_count(in, n, 1, "string length");
-  std::string s(n, '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  if (!in) throw InputError("checkpoint: truncated file");
-  return s;
-}
+using bin::check_count;
+using bin::get;
+using bin::get_str;
+using bin::put;
+using bin::put_str;
+
 void put_frames(std::ostream& o, const std::vector<std::pair<double, std::string>>& f) {
   put<uint64_t>(o, f.size());
   for (const auto& [t, s] : f) { put(o, t); put_str(o, s); }
