@@ -13,6 +13,7 @@
 
 #include "dem/cases/verify.hpp"
 #include "design/util/error.hpp"
+#include "design/util/output_dir.hpp"
 #include "design/util/params.hpp"
 #include "design/util/atomic_file.hpp"
 #include "design/util/metadata.hpp"
@@ -28,6 +29,7 @@ struct VerifyOptions {
   bool json = false;
   std::string sensitivity;
   std::string out;
+  bool force = false;
 };
 
 /// `verify --sensitivity s1|s2|all -o DIR`: the thesis's single-particle
@@ -35,7 +37,8 @@ struct VerifyOptions {
 void run_sensitivity(const VerifyOptions& o) {
   if (o.out.empty()) throw InputError("verify --sensitivity: -o DIR is required (where the tables and plots go)");
   const std::filesystem::path dir = o.out;
-  std::filesystem::create_directories(dir);
+  // The same tables again rewrite the folder; another run's folder is refused unless --force.
+  const OutputDir claim(dir, {"verify", "sensitivity " + o.sensitivity, o.force, true});
   std::vector<std::string> scenarios = o.sensitivity == "all" ? std::vector<std::string>{"s1", "s2"}
                                                               : std::vector<std::string>{o.sensitivity};
   nlohmann::json summary = {{"metadata", run_metadata()}, {"model_version", model_version()}};
@@ -172,6 +175,7 @@ void add_verify_command(CLI::App& app) {
                   "s1 | s2 | all: the thesis's one-factor sensitivity tables (Tables 5.10-5.13) with plots, to -o DIR")
       ->check(CLI::IsMember({"s1", "s2", "all"}));
   sub->add_option("-o,--out", opt->out, "output folder for --sensitivity");
+  sub->add_flag("--force", opt->force, "with --sensitivity: clear an output folder that holds another run's results");
   sub->callback([opt] {
     if (!opt->sensitivity.empty()) {
       run_sensitivity(*opt);

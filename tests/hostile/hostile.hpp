@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -98,6 +99,11 @@ inline void check(const Case& c) {
     }
     if (name.rfind("fifo:", 0) == 0) {  // a FIFO
       ::mkfifo((dir / name.substr(5)).c_str(), 0644);
+      continue;
+    }
+    if (name.rfind("chr:", 0) == 0) {  // a character device like /dev/null (needs root)
+      if (::mknod((dir / name.substr(4)).c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0)
+        GTEST_SKIP() << "mknod needs root: no device node to test against";
       continue;
     }
     const fs::path p = dir / name;

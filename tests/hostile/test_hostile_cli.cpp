@@ -57,6 +57,13 @@ std::vector<Case> cases() {
       {"number_with_unit", {}, "analytic roberts-chute v0=5m/s", 2, {"v0", "not a finite number"}},
       // -- mesh: outputs
       {"mesh_onto_fifo", {{"fifo:pipe.stl", ""}}, "mesh '" + kSmooth + "' -o pipe.stl", 2, {"pipe.stl", "FIFO"}},
+      {"mesh_onto_device", {{"chr:null.stl", ""}}, "mesh '" + kSmooth + "' -o null.stl", 2,
+       {"null.stl", "character device"}},
+      {"mesh_preview_onto_device", {{"chr:null.png", ""}}, "mesh '" + kSmooth + "' -o a.stl --preview null.png", 2,
+       {"--preview", "character device"}},
+      {"verify_sensitivity_into_other_folder",
+       {{"out/.bionicwear.owner", "study other (s3)\n"}, {"out/report.md", "x"}}, "verify --sensitivity s1 -o out", 2,
+       {"study other", "--force"}},
       {"mesh_onto_folder", {{"dir.stl/", ""}}, "mesh '" + kSmooth + "' -o dir.stl", 2, {"dir.stl", "folder"}},
       {"mesh_preview_onto_fifo", {{"fifo:p.png", ""}}, "mesh '" + kSmooth + "' -o a.stl --preview p.png", 2,
        {"--preview", "FIFO"}},
