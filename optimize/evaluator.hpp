@@ -19,6 +19,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,25 @@ class Evaluator {
     const auto it = e.objectives.find(name);
     return it == e.objectives.end() ? std::numeric_limits<double>::quiet_NaN() : it->second;
   }
+  /// Objective `name` of an evaluation as the optimiser ranks it, told
+  /// whether it is maximised: a model that aggregates over operating points
+  /// takes the worst point by that direction.  Default: named_objective().
+  virtual double directed_objective(const Evaluation& e, const std::string& name, bool maximise) const {
+    (void)maximise;
+    return named_objective(e, name);
+  }
+  /// The throughput ratio of a candidate's evaluation against the smooth
+  /// reference's evaluations (one per baseline replicate), for models that
+  /// compare point by point (robust objectives).  Empty: the optimiser's
+  /// throughput / mean smooth throughput.
+  virtual std::optional<double> throughput_ratio(const Evaluation& e, const std::vector<Evaluation>& baseline) const {
+    (void)e;
+    (void)baseline;
+    return std::nullopt;
+  }
+  /// True when the model reports the "blockage" constraint
+  /// (constraints.blockage = true needs it).
+  virtual bool has_blockage() const { return false; }
   /// STL export of a design, or an empty function.
   virtual DesignExport design_export() const { return {}; }
 };
@@ -128,6 +148,8 @@ struct ObjectiveConfig {
   KeyChecker* keys = nullptr;             ///< reads cfg.table with strict key checking
   std::vector<std::string> variables;     ///< variable names the study declares
   std::filesystem::path study_dir;        ///< for relative paths in the table
+  bool blockage = false;                  ///< constraints.blockage: report the "blockage" constraint
+  double blockage_tol = 0.02;             ///< constraints.blockage_tol (default: throughput_tol)
 };
 
 using EvaluatorFactory = std::function<std::unique_ptr<Evaluator>(const ObjectiveConfig&)>;

@@ -171,6 +171,16 @@ void write_plots(const Study& s, RunResult& res, const fs::path& dir) {
   }
 }
 
+/// "yes", or "no" with the error or the reasons of the model's violated
+/// constraints ("no (blockage: peak: outlet ... )").
+std::string feasible_text(const CandidateResult& c) {
+  if (c.feasible) return "yes";
+  std::vector<std::string> why;
+  if (!c.error.empty()) why.push_back(c.error);
+  for (const auto& [g, text] : c.constraint_reasons) why.push_back(g + ": " + text);
+  return why.empty() ? "no" : fmt::format("no ({})", fmt::join(why, "; "));
+}
+
 nlohmann::json candidate_json(const RunResult& r, const CandidateResult& c) {
   return {{"x", c.x},
           {"label", c.label},
@@ -279,6 +289,12 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   for (const auto& c : res.candidates) feasible += c.feasible ? 1 : 0;
   j["candidates"] = res.candidates.size();
   j["feasible_candidates"] = feasible;
+  // Candidates a model constraint ruled out (blockage, ...), with the reason.
+  nlohmann::json ruled_out = nlohmann::json::array();
+  for (const auto& c : res.candidates)
+    if (!c.constraint_reasons.empty())
+      ruled_out.push_back({{"order", c.order}, {"x", c.x}, {"constraints", c.constraint_reasons}});
+  j["constraint_violations"] = ruled_out;
   j["evaluations"] = {{"new", res.stats.evaluated},
                       {"cached", res.stats.cache_hits},
                       {"failed", res.stats.failures},
@@ -348,7 +364,7 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
     md << "| " << c.order << (c.order == res.best ? " **best**" : "") << " | " << c.label << " |";
     for (const auto& v : s.variables) md << fmt::format(" {:.6g} |", c.x.at(v.name));
     md << fmt::format(" {:.6g} | {} | {:.2f} | {:.4f} | {} |\n", c.mean, std_text(c, res), reduction_pct(res, c.mean),
-                      c.throughput_ratio, c.feasible ? "yes" : (c.error.empty() ? "no" : "no (" + c.error + ")"));
+                      c.throughput_ratio, feasible_text(c));
   }
   // The footnote says what std_text() printed for single replicates.
   md << "\n*std*: over the candidate's replicates; "

@@ -87,6 +87,8 @@ class Driver final : public PopulationHooks {
     c.n_ok = 0;
     c.error.clear();
     std::map<std::string, double> osum, gsum;
+    std::map<std::string, std::string> reasons;
+    std::vector<double> ratios;
     for (int r = 0; r < c.n; ++r) {
       const Record* rec = hist_.find(cache_key(key_, make_task(key_, Candidate{c.x}, seed_of(r), r)));
       if (!rec) continue;
@@ -100,8 +102,13 @@ class Driver final : public PopulationHooks {
       fstd = std::max(fstd, rec->eval.objective_std);
       tstd = std::max(tstd, rec->eval.throughput_std);
       for (const auto& spec : s_.optimizer.objectives)
-        osum[spec.name] += spec.name == "wear" ? rec->eval.objective : ev_.named_objective(rec->eval, spec.name);
+        osum[spec.name] += spec.name == "wear" ? rec->eval.objective
+                                               : ev_.directed_objective(rec->eval, spec.name, spec.maximise);
       for (const auto& [g, v] : rec->eval.constraints) gsum[g] += v;
+      if (const auto ratio = ev_.throughput_ratio(rec->eval, baseline_evals_)) ratios.push_back(*ratio);
+      if (const auto it = rec->eval.extra.find("constraint_reasons"); it != rec->eval.extra.end() && it->is_object())
+        for (const auto& [g, why] : it->items())
+          if (why.is_string() && !reasons.count(g)) reasons[g] = why.get<std::string>();
     }
     c.evaluated = true;
     auto mean_std = [](const std::vector<double>& v, double model_std, double& m, double& sd) {
@@ -117,13 +124,19 @@ class Driver final : public PopulationHooks {
     if (c.n_ok > 0) {
       mean_std(f, fstd, c.mean, c.std);
       mean_std(tp, tstd, c.throughput, c.throughput_std);
-      c.throughput_ratio = c.throughput / res_.baseline_throughput;
+      c.throughput_ratio = ratios.size() == static_cast<std::size_t>(c.n_ok)
+                               ? std::accumulate(ratios.begin(), ratios.end(), 0.0) / static_cast<double>(c.n_ok)
+                               : c.throughput / res_.baseline_throughput;
       for (const auto& [k, v] : osum) c.objectives[k] = v / c.n_ok;
       if (osum.count("throughput_ratio")) c.objectives["throughput_ratio"] = c.throughput_ratio;
       for (const auto& [k, v] : gsum) c.constraints[k] = v / c.n_ok;
     }
     double gmax = 0;
-    for (const auto& [k, v] : c.constraints) gmax = std::max(gmax, v);
+    c.constraint_reasons.clear();
+    for (const auto& [k, v] : c.constraints) {
+      gmax = std::max(gmax, v);
+      if (v > kFeasTol) c.constraint_reasons[k] = reasons.count(k) ? reasons[k] : fmt::format("{} = {:.3g} > 0", k, v);
+    }
     const bool tp_ok = !s_.throughput_constraint || !ev_.has_throughput() ||
                        (std::isfinite(c.throughput_ratio) && c.throughput_ratio >= 1.0 - s_.throughput_tol - kFeasTol);
     c.feasible = c.n_ok > 0 && c.rule_violation <= kFeasTol && tp_ok && gmax <= kFeasTol;
@@ -167,8 +180,24 @@ class Driver final : public PopulationHooks {
       f.push_back(r.eval.objective);
       t.push_back(r.eval.throughput);
       model_std = std::max(model_std, r.eval.objective_std);
+      keep_baseline(r.eval);
     }
     finish_baseline(f, t, model_std);
+  }
+
+  /// A baseline replicate: the reference of the per-point throughput ratio;
+  /// a model constraint the smooth chute itself violates is a warning.
+  void keep_baseline(const Evaluation& e) {
+    baseline_evals_.push_back(e);
+    for (const auto& [g, v] : e.constraints) {
+      if (v <= kFeasTol) continue;
+      std::string why = fmt::format("{} = {:.3g}", g, v);
+      if (const auto it = e.extra.find("constraint_reasons");
+          it != e.extra.end() && it->is_object() && it->contains(g) && (*it)[g].is_string())
+        why = (*it)[g].get<std::string>();
+      const std::string w = fmt::format("the smooth baseline violates constraint {}: {}", g, why);
+      if (std::find(res_.warnings.begin(), res_.warnings.end(), w) == res_.warnings.end()) res_.warnings.push_back(w);
+    }
   }
 
   void finish_baseline(const std::vector<double>& f, const std::vector<double>& t, double model_std) {
@@ -633,6 +662,7 @@ class Driver final : public PopulationHooks {
       f.push_back(rec.eval.objective);
       t.push_back(rec.eval.throughput);
       model_std = std::max(model_std, rec.eval.objective_std);
+      keep_baseline(rec.eval);
     }
     finish_baseline(f, t, model_std);
     for (auto& c : cands)
@@ -696,6 +726,7 @@ class Driver final : public PopulationHooks {
   int phase_limit_ = 1 << 30;
   bool phase_over_ = false;
   std::map<std::string, int> index_;
+  std::vector<Evaluation> baseline_evals_;  ///< the smooth replicates (per-point throughput ratios)
   bool stopped_ = false, penalty_ = false;
   std::string stop_why_;
   double worst_ok_ = 0;

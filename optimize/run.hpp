@@ -50,7 +50,7 @@ struct CandidateResult {
   int n = 0, n_ok = 0;              ///< replicates evaluated / succeeded
   double mean = NAN, std = 0;       ///< objective over ok replicates (std: sample std, or model's)
   double throughput = NAN, throughput_std = 0;
-  double throughput_ratio = NAN;    ///< throughput / smooth throughput
+  double throughput_ratio = NAN;    ///< throughput / smooth throughput (robust objectives: per point, aggregated)
   double rule_violation = 0;        ///< > 0: breaks a design rule (never evaluated if the model needs it)
   bool evaluated = false;
   bool feasible = false;            ///< ok, rules hold, throughput constraint holds
@@ -58,6 +58,9 @@ struct CandidateResult {
   std::string label;                ///< sweep: "base", "a0=4", "case 7"
   std::map<std::string, double> objectives;   ///< optimizer.objectives by name: means over ok replicates
   std::map<std::string, double> constraints;  ///< the model's constraint values (g <= 0 holds): means
+  /// Why a model constraint is violated (extra.constraint_reasons of the
+  /// first replicate that gave one), for the violated ones only.
+  std::map<std::string, std::string> constraint_reasons;
   int generation = -1;              ///< pagmo: generation that first requested it (0: initial)
 };
 

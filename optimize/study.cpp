@@ -418,6 +418,9 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
   s.throughput_constraint = ck.boolean("throughput", true);
   s.throughput_tol = ck.number("throughput_tol", 0.02);
   require(s.throughput_tol >= 0 && s.throughput_tol < 1, "constraints.throughput_tol", s.throughput_tol, "must be in [0, 1)");
+  s.blockage_constraint = ck.boolean("blockage", false);
+  s.blockage_tol = ck.number("blockage_tol", s.throughput_tol);
+  require(s.blockage_tol >= 0 && s.blockage_tol < 1, "constraints.blockage_tol", s.blockage_tol, "must be in [0, 1)");
   ck.finish();
 
   // -- noise
@@ -470,6 +473,9 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
 
   // The study's own sanity: the objective and its keys, allowed variables.
   const auto ev = make_study_evaluator(s);
+  if (s.blockage_constraint && !ev->has_blockage())
+    throw bad_value("constraints.blockage", "true",
+                    fmt::format("objective {} does not report blockage (the chute objectives do)", s.objective));
   if (command == "optimize") {
     resolve_population_settings(s, ok, *ev);
   } else {
@@ -488,6 +494,8 @@ std::unique_ptr<Evaluator> make_study_evaluator(const Study& s) {
   cfg.keys = &kc;
   cfg.variables = s.variable_names();
   cfg.study_dir = s.file.has_parent_path() ? s.file.parent_path() : std::filesystem::path(".");
+  cfg.blockage = s.blockage_constraint;
+  cfg.blockage_tol = s.blockage_tol;
   return make_evaluator(cfg);
 }
 
@@ -642,7 +650,8 @@ toml::table resolved_toml(const Study& s) {
   toml::array rules;
   for (const auto& r : s.rules) rules.push_back(r.text);
   t.insert("constraints", toml::table{{"design_rules", rules}, {"throughput", s.throughput_constraint},
-                                      {"throughput_tol", s.throughput_tol}});
+                                      {"throughput_tol", s.throughput_tol},
+                                      {"blockage", s.blockage_constraint}, {"blockage_tol", s.blockage_tol}});
   toml::table nt{{"replicates", s.noise.replicates}, {"k_sigma", s.noise.k_sigma}, {"ftol_sigma", s.noise.ftol_sigma},
                  {"reevaluate_top", s.noise.reevaluate_top}, {"reevaluate_replicates", s.noise.reevaluate_replicates}};
   if (s.noise.sigma) nt.insert("sigma", *s.noise.sigma);

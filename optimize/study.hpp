@@ -8,7 +8,8 @@
 //   [variables.NAME]  lower, upper (required), start, step (manufacturing
 //                 grid, 0 = continuous), integer (false)      -- optimize
 //   [constraints] design_rules = ["a0 >= b0", "c0 >= 2*a0 + 1"],
-//                 throughput = true, throughput_tol = 0.02
+//                 throughput = true, throughput_tol = 0.02,
+//                 blockage = false, blockage_tol (= throughput_tol)
 //   [noise]       replicates (1), sigma (estimated if absent), k_sigma (2),
 //                 ftol_sigma (1), reevaluate_top (3), reevaluate_replicates (0)
 //   [optimizer]   algorithm ("LN_COBYLA"), local_algorithm ("LN_COBYLA"),
@@ -112,6 +113,8 @@ struct Study {
   std::vector<LinearRule> rules;
   bool throughput_constraint = true;
   double throughput_tol = 0.02;
+  bool blockage_constraint = false;  ///< constraints.blockage (models with has_blockage())
+  double blockage_tol = 0.02;        ///< constraints.blockage_tol (default: throughput_tol)
   NoiseSettings noise;
   OptimizerSettings optimizer;
   SweepSettings sweep;

@@ -1,20 +1,62 @@
 #include "studies/chute_objective.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "design/util/error.hpp"
 #include "design/util/metadata.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "optimize/evaluator.hpp"
+#include "optimize/robust.hpp"
 #include "studies/chute_case.hpp"
 #include "studies/life.hpp"
+#include "studies/operating.hpp"
 
 #include <unistd.h>
 
 namespace bionicwear::studies {
 namespace fs = std::filesystem;
 namespace {
+
+/// One operating point of a robust objective.
+struct NamedPoint {
+  std::string name;
+  OperatingPoint op;
+};
+
+/// [[objective.operating]]: each entry a name and the keys of a study
+/// file's [operating] table over the scenario's defaults; none: empty.
+std::vector<NamedPoint> read_operating_points(opt::KeyChecker& k, Scenario scenario) {
+  std::vector<NamedPoint> out;
+  const toml::node* n = k.get("operating");
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  if (!a || a->empty() || !a->is_array_of_tables())
+    throw bad_value(k.path("operating"), opt::toml_text(n),
+                    "must be a non-empty array of tables: [[objective.operating]] name = \"...\" and operating keys");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    opt::KeyChecker pk((*a)[i].as_table(), fmt::format("{}[{}]", k.path("operating"), i));
+    NamedPoint p{pk.string("name", ""), scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point()};
+    require(!p.name.empty(), pk.path("name"), "(missing)", "every operating point needs a name");
+    for (const auto& q : out)
+      if (q.name == p.name)
+        throw bad_value(pk.path("name"), "'" + p.name + "'", "duplicate operating point name (names must be unique)");
+    read_operating_point(pk, scenario, p.op);
+    pk.finish();
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+/// A number of operating point `i` in an evaluation's extra (NaN if absent).
+double point_number(const opt::Evaluation& e, std::size_t i, const char* field) {
+  const auto it = e.extra.find("operating");
+  if (it == e.extra.end() || !it->is_array() || i >= it->size()) return std::numeric_limits<double>::quiet_NaN();
+  const auto& p = (*it)[i];
+  const auto f = p.find(field);
+  return f != p.end() && f->is_number() ? f->get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
 
 class ChuteEvaluator : public opt::Evaluator {
  public:
@@ -42,6 +84,7 @@ class ChuteEvaluator : public opt::Evaluator {
       throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate, life_hours, life_wear_m3");
     if (is_life()) read_life_keys(k);
     fid_ = read_fidelity(k, op_.scenario, level_);
+    read_robust_keys(k, cfg);
     for (const auto& v : cfg.variables) {
       const auto allowed = allowed_variables();
       if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
@@ -64,7 +107,28 @@ class ChuteEvaluator : public opt::Evaluator {
       k += fmt::format("|life {} {} {} {} {} {} {}", liner_m_, life_.max_depth_step_fraction,
                        life_.smooth_step_length_m, life_.standing_fraction, life_.resettle_s, life_.max_epochs,
                        life_.service_hours);
+    if (!points_.empty()) {
+      nlohmann::json pts = nlohmann::json::array();
+      for (const auto& p : points_) pts.push_back({{"name", p.name}, {"operating", operating_point_to_json(p.op)}});
+      k += fmt::format("|operating {} aggregate {}", pts.dump(), opt::to_string(agg_));
+    }
+    if (blockage_) k += fmt::format("|blockage tol {}", blockage_tol_);
     return k;
+  }
+  bool has_blockage() const override { return !is_life(); }
+  /// Robust objectives: the ratio at each point against the smooth chute's
+  /// mean there (over the baseline replicates), aggregated (worst: the least).
+  std::optional<double> throughput_ratio(const opt::Evaluation& e,
+                                         const std::vector<opt::Evaluation>& baseline) const override {
+    if (points_.empty()) return std::nullopt;
+    std::vector<double> ratios;
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      double ref = 0;
+      for (const auto& b : baseline) ref += point_number(b, i, "throughput_kg_s");
+      ref /= static_cast<double>(baseline.size());
+      ratios.push_back(point_number(e, i, "throughput_kg_s") / ref);
+    }
+    return opt::aggregate_values(ratios, agg_, true);
   }
   bool needs_feasible_design() const override { return true; }
   /// Objectives for pagmo:nsga2 besides "wear" and "throughput_ratio":
@@ -72,6 +136,16 @@ class ChuteEvaluator : public opt::Evaluator {
   /// at the exit of the curved zone (m/s), read from the case's numbers.
   std::vector<std::string> objective_names() const override { return {"holdup", "exit_speed"}; }
   double named_objective(const opt::Evaluation& e, const std::string& name) const override {
+    return directed_objective(e, name, false);
+  }
+  double directed_objective(const opt::Evaluation& e, const std::string& name, bool maximise) const override {
+    if (e.extra.contains("operating")) {  // robust: aggregated over the points
+      const char* field = name == "holdup" ? "holdup_kg" : name == "exit_speed" ? "exit_speed_m_s" : nullptr;
+      if (!field) return opt::Evaluator::named_objective(e, name);
+      std::vector<double> v;
+      for (std::size_t i = 0; i < e.extra["operating"].size(); ++i) v.push_back(point_number(e, i, field));
+      return opt::aggregate_values(v, agg_, maximise);
+    }
     auto num = [&](const char* k) {
       const auto it = e.extra.find(k);
       return it != e.extra.end() && it->is_number() ? it->get<double>() : std::numeric_limits<double>::quiet_NaN();
@@ -101,6 +175,33 @@ class ChuteEvaluator : public opt::Evaluator {
   static std::string kVersionForKey() { return model_version(); }
 
   bool is_life() const { return metric_ == "life_hours" || metric_ == "life_wear_m3"; }
+
+  /// [[objective.operating]], aggregate and the study's blockage switch.
+  void read_robust_keys(opt::KeyChecker& k, const opt::ObjectiveConfig& cfg) {
+    points_ = read_operating_points(k, op_.scenario);
+    const std::string agg = k.string("aggregate", "");
+    if (!agg.empty()) {
+      agg_ = opt::aggregate_from_string(k.path("aggregate"), agg);
+      if (points_.empty())
+        throw bad_value(k.path("aggregate"), "'" + agg + "'",
+                        "aggregates over [[objective.operating]] points, and the study declares none");
+    }
+    if (!points_.empty() && is_life())
+      throw bad_value(k.path("operating"), fmt::format("{} points", points_.size()),
+                      fmt::format("metric {} runs one operating point (the scenario's)", metric_));
+    blockage_ = cfg.blockage;
+    blockage_tol_ = cfg.blockage_tol;
+  }
+
+  double wear_of(const ChuteCaseResult& r) const {
+    double v = abrasive_ ? r.archard_m3 : r.impact_mass_kg / op_.steel_density;
+    v *= r.scale_to_full;
+    if (metric_ == "rate") v /= r.window_s;
+    return v;
+  }
+  BlockageCheck blocked(const ChuteCaseResult& r, const OperatingPoint& op) const {
+    return blockage_check(r, op.feed_kg_s / r.scale_to_full, blockage_tol_);
+  }
 
   /// The service-life keys of [objective] (docs/life.md): a life metric
   /// runs each candidate's whole life (epochs of worn geometry).
@@ -180,16 +281,58 @@ class ChuteEvaluator : public opt::Evaluator {
                                                                                            : base_.texture.erosive.f0_m);
     const FidelitySettings f = fid_.for_design(period);
     if (is_life()) return run_life(p, seed, f);
+    if (!points_.empty()) return run_points(p, seed, f);
     const ChuteCaseResult r = run_chute_case(p, op_, f, seed);
     opt::Evaluation e;
-    double v = abrasive_ ? r.archard_m3 : r.impact_mass_kg / op_.steel_density;
-    v *= r.scale_to_full;
-    if (metric_ == "rate") v /= r.window_s;
+    const double v = wear_of(r);
     e.objective = v;
     e.throughput = r.outlet_rate_kg_s * r.scale_to_full;
     e.ok = std::isfinite(v) && v >= 0;
     if (!e.ok) e.error = "non-finite wear";
     e.extra = r.to_json();
+    if (blockage_) {
+      const BlockageCheck b = blocked(r, op_);
+      e.constraints["blockage"] = b.g;
+      if (b.reason) e.extra["constraint_reasons"]["blockage"] = *b.reason;
+    }
+    return e;
+  }
+
+  /// A robust objective: one case per operating point (same seed), wear
+  /// aggregated, throughput (kg/s) the first point's, per-point numbers in
+  /// extra.operating, the blockage constraint the worst point's.
+  opt::Evaluation run_points(const design::DesignParams& p, std::uint64_t seed, const FidelitySettings& f) {
+    opt::Evaluation e;
+    nlohmann::json pts = nlohmann::json::array();
+    std::vector<double> wear;
+    std::vector<std::string> why;
+    double g = -std::numeric_limits<double>::infinity();
+    for (const auto& pt : points_) {
+      const ChuteCaseResult r = run_chute_case(p, pt.op, f, seed);
+      const BlockageCheck b = blocked(r, pt.op);
+      wear.push_back(wear_of(r));
+      g = std::max(g, b.g);
+      if (b.reason) why.push_back(pt.name + ": " + *b.reason);
+      pts.push_back({{"name", pt.name},
+                     {"feed_kg_s", pt.op.feed_kg_s},
+                     {"wear", wear.back()},
+                     {"throughput_kg_s", r.outlet_rate_kg_s * r.scale_to_full},
+                     {"outlet_fraction", r.outlet_rate_kg_s * r.scale_to_full / pt.op.feed_kg_s},
+                     {"holdup_kg", r.holdup_kg * r.scale_to_full},
+                     {"exit_speed_m_s", r.curved_speed_out_m_s},
+                     {"steady", r.steady},
+                     {"blockage", b.reason ? nlohmann::json(*b.reason) : nlohmann::json(nullptr)},
+                     {"case", r.to_json()}});
+    }
+    e.objective = opt::aggregate_values(wear, agg_, false);
+    e.throughput = pts.front()["throughput_kg_s"].get<double>();
+    e.ok = std::all_of(wear.begin(), wear.end(), [](double v) { return std::isfinite(v) && v >= 0; });
+    if (!e.ok) e.error = "non-finite wear";
+    e.extra = {{"operating", pts}, {"aggregate", opt::to_string(agg_)}};
+    if (blockage_) {
+      e.constraints["blockage"] = g;
+      if (!why.empty()) e.extra["constraint_reasons"]["blockage"] = fmt::format("{}", fmt::join(why, "; "));
+    }
     return e;
   }
 
@@ -199,6 +342,10 @@ class ChuteEvaluator : public opt::Evaluator {
   Fidelity level_ = Fidelity::fast;
   std::string metric_;
   FidelitySpec fid_;
+  std::vector<NamedPoint> points_;        ///< [[objective.operating]] (empty: the scenario's point)
+  opt::Aggregate agg_ = opt::Aggregate::mean;
+  bool blockage_ = false;
+  double blockage_tol_ = 0.02;
   LifeSettings life_;
   double liner_m_ = 6e-3;
 };

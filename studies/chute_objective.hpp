@@ -12,6 +12,11 @@
 //   metric   = "volume" | "rate"                   (default "volume")
 //   sim_time_s, window_s = [b, e], stiffness_scale, slice_width_mm,
 //   max_edge_mm                                    (fidelity overrides)
+//   [[objective.operating]] name = "...", [operating] keys (feed_kg_s, ...)
+//              a robust objective: one case per point, aggregated
+//   aggregate = "mean" | "worst"                   (default "mean")
+// With constraints.blockage = true each evaluation reports the "blockage"
+// constraint (studies/operating.hpp; docs/optimize.md "Robust objectives").
 namespace bionicwear::studies {
 
 /// Adds the chute objectives to the optimiser's registry (idempotent).

@@ -30,6 +30,7 @@
 #include "dem/wear/analytic/contact_models.hpp"
 #include "dem/wear/analytic/impact_chute.hpp"
 #include "optimize/evaluator.hpp"
+#include "studies/operating.hpp"
 
 namespace bionicwear::studies {
 namespace fs = std::filesystem;
@@ -238,60 +239,8 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
 
   OperatingPoint& op = s.op;
   KeyChecker ok(root["operating"].as_table(), "operating");
-  op.feed_kg_s = ok.number("feed_kg_s", op.feed_kg_s);
-  auto v = ok.numbers("inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s});
-  if (v.size() != 2) throw bad_value("operating.inlet_velocity_m_s", v.size(), "needs [horizontal, vertical] in m/s");
-  op.inlet_vx_m_s = v[0];
-  op.inlet_vz_m_s = v[1];
-  op.first_contact_deg = ok.number("first_contact_deg", op.first_contact_deg);
-  op.factory_height_m = ok.number("factory_height_mm", op.factory_height_m * 1e3) * 1e-3;
-  op.factory_depth_m = ok.number("factory_depth_mm", op.factory_depth_m * 1e3) * 1e-3;
-  op.inlet = inlet_from_string("operating.inlet", ok.string("inlet", to_string(op.inlet)));
-  if (op.inlet == Inlet::on_bottom && s.scenario != Scenario::s3_loading)
-    throw bad_value("operating.inlet", "'on_bottom'",
-                    "is for S3 (Roberts' entry on the loading chute's arc); the S4 stream's impact is the case");
-  auto radii = ok.numbers("radii_mm", {1.5, 2.5, 4.0});
-  op.radii_m.clear();
-  for (double r : radii) {
-    require(r > 0, "operating.radii_mm", r, "radii must be > 0 (mm)");
-    op.radii_m.push_back(r * 1e-3);
-  }
-  require(!op.radii_m.empty(), "operating.radii_mm", "[]", "needs at least one radius (mm)");
-  {
-    const double dmax_mm = 2e3 * *std::max_element(op.radii_m.begin(), op.radii_m.end());
-    const std::string rule = fmt::format("the factory box must be wider than the largest particle ({:g} mm)", dmax_mm);
-    require(op.factory_height_m * 1e3 > dmax_mm, "operating.factory_height_mm", op.factory_height_m * 1e3, rule);
-    require(op.factory_depth_m * 1e3 > dmax_mm, "operating.factory_depth_mm", op.factory_depth_m * 1e3, rule);
-  }
-  op.mass_fractions = ok.numbers("mass_fractions", op.mass_fractions);
-  if (op.mass_fractions.size() != op.radii_m.size())
-    throw bad_value("operating.mass_fractions", op.mass_fractions.size(),
-                    fmt::format("needs one fraction per radius ({})", op.radii_m.size()));
-  double fsum = 0;
-  for (double f : op.mass_fractions) {
-    require(f >= 0, "operating.mass_fractions", f, "fractions must be >= 0");
-    fsum += f;
-  }
-  require(std::abs(fsum - 1) < 1e-6, "operating.mass_fractions", fsum, "must sum to 1");
-  op.alpha_m2_n = ok.number("alpha_m2_N", op.alpha_m2_n);
-  op.eps_c_j_kg = ok.number("eps_c_J_kg", op.eps_c_j_kg);
-  op.eps_d_j_kg = ok.number("eps_d_J_kg", op.eps_d_j_kg);
-  op.ore_density = ok.number("ore_density_kg_m3", op.ore_density);
-  op.ore_shear_pa = ok.number("ore_shear_modulus_Pa", op.ore_shear_pa);
-  op.ore_poisson = ok.number("ore_poisson", op.ore_poisson);
-  op.e_pp = ok.number("restitution_pp", op.e_pp);
-  op.mu_pp = ok.number("friction_pp", op.mu_pp);
-  op.mur_pp = ok.number("rolling_friction_pp", op.mur_pp);
-  op.e_pw = ok.number("restitution_pw", op.e_pw);
-  op.mu_pw = ok.number("friction_pw", op.mu_pw);
-  op.mur_pw = ok.number("rolling_friction_pw", op.mur_pw);
+  read_operating_point(ok, s.scenario, op);
   ok.finish();
-  require(op.feed_kg_s > 0, "operating.feed_kg_s", op.feed_kg_s, "must be > 0 (kg/s)");
-  require(op.alpha_m2_n > 0, "operating.alpha_m2_N", op.alpha_m2_n, "must be > 0 (m^2/N)");
-  require(op.eps_c_j_kg > 0, "operating.eps_c_J_kg", op.eps_c_j_kg, "must be > 0 (J/kg)");
-  require(op.eps_d_j_kg > 0, "operating.eps_d_J_kg", op.eps_d_j_kg, "must be > 0 (J/kg)");
-  require(op.e_pp > 0 && op.e_pp <= 1, "operating.restitution_pp", op.e_pp, "must be in (0, 1]");
-  require(op.e_pw > 0 && op.e_pw <= 1, "operating.restitution_pw", op.e_pw, "must be in (0, 1]");
 
   if (const toml::table* ft = root["fidelity"].as_table()) {
     for (auto&& [k, node] : *ft) {
@@ -317,22 +266,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
                 {"parameter", s.parameter},
                 {"liner_thickness_m", s.liner_thickness_m},
                 {"lambda", s.lambdas},
-                {"operating",
-                 {{"feed_kg_s", op.feed_kg_s},
-                  {"inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s}},
-                  {"first_contact_deg", op.first_contact_deg},
-                  {"factory_height_m", op.factory_height_m},
-                  {"factory_depth_m", op.factory_depth_m},
-                  {"inlet", to_string(op.inlet)},
-                  {"radii_m", op.radii_m},
-                  {"mass_fractions", op.mass_fractions},
-                  {"ore", {op.ore_density, op.ore_shear_pa, op.ore_poisson}},
-                  {"steel", {op.steel_density, op.steel_shear_pa, op.steel_poisson}},
-                  {"alpha_m2_N", op.alpha_m2_n},
-                  {"eps_c_J_kg", op.eps_c_j_kg},
-                  {"eps_d_J_kg", op.eps_d_j_kg},
-                  {"pp", {op.e_pp, op.mu_pp, op.mur_pp}},
-                  {"pw", {op.e_pw, op.mu_pw, op.mur_pw}}}}};
+                {"operating", operating_point_to_json(op)}};
   return s;
 }
 
