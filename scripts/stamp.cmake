@@ -10,7 +10,7 @@
 # kGitRevision: `git describe --always --dirty --tags` now, not at configure
 # time.  kModelHash: 12 hex digits of SHA-256 over the model sources (the
 # code whose change can change a result: design/, mesher/, dem/, the chute
-# case and objective) and EXTRA.  Caches key on the model hash, so a commit
+# case and objective, the operating-point reader and blockage rule) and EXTRA.  Caches key on the model hash, so a commit
 # that touches only docs, tests, reports or the optimiser keeps them valid.
 set(rev "unknown")
 if(GIT AND EXISTS "${SRC}/.git")
