@@ -304,8 +304,10 @@ TEST(Population, KilledNsga2ResumesMidGenerationToTheSameFront) {
   EXPECT_EQ(part["hypervolume_history"], full["hypervolume_history"]);
   EXPECT_EQ(part["evaluations"]["history_loaded"].get<int>() + part["evaluations"]["new"].get<int>(),
             full["evaluations"]["new"].get<int>());
-  // (b) killed: the history cut in the middle of a generation, last line torn.
+  // (b) killed: the history cut in the middle of a generation, last line
+  // torn, in the folder the killed run had claimed (its owner file).
   fs::create_directories(base + "/cut");
+  fs::copy_file(base + "/full/.bionicwear.owner", base + "/cut/.bionicwear.owner");
   {
     std::ifstream in(base + "/full/history.jsonl");
     std::ofstream out(base + "/cut/history.jsonl");

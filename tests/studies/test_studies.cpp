@@ -84,9 +84,10 @@ TEST(StudyFile, ShippedStudiesParse) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(kStudies)) {
     const std::string f = e.path().filename().string();
-    // every study file shipped (the optimisations' have their own test;
-    // tmp_* are local scratch studies, ignored by git)
-    if (e.path().extension() != ".toml" || f.rfind("opt_", 0) == 0 || f.rfind("tmp_", 0) == 0) continue;
+    // every study file shipped (the optimisations' and the life studies'
+    // have their own tests; tmp_* are local scratch studies, ignored by git)
+    const bool life = f.size() > 10 && f.compare(f.size() - 10, 10, "_life.toml") == 0;
+    if (e.path().extension() != ".toml" || f.rfind("opt_", 0) == 0 || f.rfind("tmp_", 0) == 0 || life) continue;
     SCOPED_TRACE(f);
     ++n;
     const StudySpec s = load_study(e.path());
