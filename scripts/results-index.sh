@@ -46,6 +46,11 @@ def main:
     "S1 wear per revolution \(.s1.reference.wear_per_revolution_m3 | sci(4)) m³ (analytic \(.s1.reference.wear_per_revolution_analytic_m3 | sci(4))); "
     + "S2 E_c \(.s2.reference.cutting_energy_J | sci(3)) J, E_d \(.s2.reference.deformation_energy_J | sci(3)) J; "
     + "\((.s1.points | length) + (.s2.points | length)) sensitivity points"
+  elif .life_ratio then
+    (.designs | to_entries) as $d
+    | "life " + ($d | map("\(.key) \(.value.life_hours | if . == null then "not reached" else (fix(0) + " h") end)") | join(", "))
+      + "; life ratio " + (.life_ratio | to_entries | map("\(.key) \(.value | fix(2))") | join(", "))
+      + "; wear over the smooth life " + (.reduction_over_life_percent | to_entries | map("\(.key) \(.value | fix(1)) % less") | join(", "))
   elif .best then
     "best " + (.best.x | to_entries | map("\(.key) \(.value)") | join(", "))
     + ": \(pm(.best.reduction_pct; null; 1)) % less wear than smooth, throughput ratio \(.best.throughput_ratio | fix(3))"

@@ -253,6 +253,7 @@ nlohmann::json life_summary(const LifeSpec& s, const std::vector<LifeResult>& re
   }
   return {{"study", s.study.name},
           {"version", model_version()},
+          {"model_version", model_version()},
           {"seed", s.study.seeds.front()},
           {"fidelity", to_string(s.study.fidelity)},
           {"designs", designs},
@@ -260,7 +261,7 @@ nlohmann::json life_summary(const LifeSpec& s, const std::vector<LifeResult>& re
           {"reduction_over_life_percent", over},
           {"reduction_over_life_hours", over_hours},
           {"resolved", s.resolved},
-          {"run", run_metadata()}};
+          {"metadata", run_metadata()}};
 }
 
 nlohmann::json run_life_study(const LifeSpec& s, const fs::path& out, const LifeOptions& opts) {
