@@ -276,6 +276,7 @@ TEST(WallMesh, EveryThesisGroupMeshes) {
     if (name.rfind("abrasive_", 0) != 0 && name.rfind("erosive_", 0) != 0) continue;
     SCOPED_TRACE(name);
     auto d = dz::load_design(f.path());
+    if (!d.params.texture.material.empty()) continue;  // a group in another material (the life study's), not a group
     // A periodic slice holding whole texture periods (the full layouts are
     // checked in test_design; full chutes are meshed in the tests above).
     MeshOptions o;
