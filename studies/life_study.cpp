@@ -59,10 +59,10 @@ void write_pvd(const fs::path& dir, const LifeResult& r) {
   write_file_atomic(dir / "wear.pvd", x);
 }
 
-void write_plots(const fs::path& out, const std::vector<LifeResult>& results,
+void write_plots(const fs::path& out, double liner_m, const std::vector<LifeResult>& results,
                  const nlohmann::json& summary, std::vector<std::string>& warnings) {
   // One series file per design: hours, rate, reduction, thinnest, texture min/mean.
-  std::string gp = "set terminal pngcairo size 1000,620 font 'DejaVu Sans,12'\nset grid\nset key outside right\n"
+  std::string gp = "set terminal pngcairo size 1000,620 font 'DejaVu Sans,12' noenhanced\nset grid\nset key outside right\n"
                    "set datafile separator ','\nset datafile missing 'nan'\n";
   std::string thick, red, tex;
   for (std::size_t k = 0; k < results.size(); ++k) {
@@ -78,7 +78,10 @@ void write_plots(const fs::path& out, const std::vector<LifeResult>& results,
       // Each epoch as a step: its start and its end.
       for (double t : {e.service_hours, e.service_hours + e.duration_hours})
         csv += fmt::format("{:.6g},{:.6g},{},{:.6g},{},{}\n", t, e.wear_rate_m3_s, f(j["reduction_percent"], 1.0),
-                           (t == e.service_hours && i > 0 ? r.epochs[i - 1].min_remaining_m : e.min_remaining_m) * 1e3,
+                           (t > e.service_hours ? e.min_remaining_m
+                            : i > 0           ? r.epochs[i - 1].min_remaining_m
+                                              : liner_m) *
+                               1e3,
                            f(j["texture_height_min_m"], 1e3), f(j["texture_height_mean_m"], 1e3));
     }
     write_file_atomic(out / "plots" / (r.name + ".csv"), csv);
@@ -114,7 +117,8 @@ void write_plots(const fs::path& out, const std::vector<LifeResult>& results,
     const double top = depths.empty() ? 1.0 : std::max(1e-6, depths[static_cast<std::size_t>(0.99 * (depths.size() - 1))]);
     gp += fmt::format("set output 'depth_map_{0}.png'\nset title '{0}: wear depth after {1:.0f} h (colour clipped at the "
                       "99th percentile, {2:.3g} mm)'\nset xlabel 's along the flow (mm)'\nset ylabel 'w across (mm)'\n"
-                      "set cblabel 'depth (mm)'\nset cbrange [0:{2:.6g}]\nset yrange [*:*]\nset palette rgb 33,13,10\n"
+                      "set cblabel 'depth (mm)'\nset cbrange [0:{2:.6g}]\nset xrange [*:*]\nset yrange [*:*]\nset autoscale xfix\n"
+                      "set autoscale yfix\nset palette rgb 33,13,10\n"
                       "plot '{3}' skip 1 using 1:2:3 with image notitle\nunset cbrange\n",
                       r.name, chain_end(r), top, fs::relative(csv, out).string());
   }
@@ -305,7 +309,7 @@ nlohmann::json run_life_study(const LifeSpec& s, const fs::path& out, const Life
   if (error) std::rethrow_exception(error);
   nlohmann::json summary = life_summary(s, results);
   std::vector<std::string> warnings;
-  write_plots(out, results, summary, warnings);
+  write_plots(out, s.study.liner_thickness_m, results, summary, warnings);
   summary["warnings"] = warnings;
   write_file_atomic(out / "report.md", report_md(s, results, summary));
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
