@@ -16,16 +16,14 @@
 
 #include "design/util/error.hpp"
 #include "optimize/run.hpp"
+#include "helpers.hpp"
 
 using namespace bionicwear;
 using namespace bionicwear::opt;
+using namespace bionicwear::opt::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-Study study_from(const std::string& text, const std::string& command = "optimize") {
-  return parse_study(toml::parse(text), "test.toml", command);
-}
 
 const char* kQuadratic = R"(
 [study]
@@ -56,46 +54,11 @@ const CandidateResult& best_of(const RunResult& r) {
   return r.candidates.at(static_cast<std::size_t>(std::max(r.best, 0)));
 }
 
-std::string expect_input_error(const std::string& text, const std::string& command = "optimize") {
-  try {
-    study_from(text, command);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError for:\n" << text;
-  return {};
-}
-
-std::string tmpdir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / fmt::format("bionicwear_opt_{}_{}", name, ::getpid());
-  fs::remove_all(p);
-  return p.string();
-}
-
 std::string write_study(const std::string& dir, const std::string& text) {
   fs::create_directories(dir);
   const std::string f = dir + "/study.toml";
   std::ofstream(f) << text;
   return f;
-}
-
-int sh(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::vector<nlohmann::json> read_history(const std::string& dir) {
-  std::vector<nlohmann::json> v;
-  std::ifstream in(dir + "/history.jsonl");
-  std::string line;
-  while (std::getline(in, line))
-    if (!line.empty()) v.push_back(nlohmann::json::parse(line));
-  return v;
-}
-
-nlohmann::json read_json(const std::string& f) {
-  std::ifstream in(f);
-  return nlohmann::json::parse(in);
 }
 
 }  // namespace
@@ -435,7 +398,6 @@ max_evals = 60
 xtol_rel = 1e-6
 )";
 
-std::string cli() { return BIONICWEAR_CLI; }
 }  // namespace
 
 TEST(Resume, KilledRunRestartedRepeatsNothingAndEndsAtTheSameAnswer) {

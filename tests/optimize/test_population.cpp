@@ -18,23 +18,14 @@
 #include "design/util/error.hpp"
 #include "optimize/population.hpp"
 #include "optimize/run.hpp"
+#include "helpers.hpp"
 
 using namespace bionicwear;
 using namespace bionicwear::opt;
+using namespace bionicwear::opt::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-Study study_from(const std::string& text) { return parse_study(toml::parse(text), "test.toml", "optimize"); }
-
-std::string source(const std::string& rel) { return std::string(BIONICWEAR_SOURCE_DIR) + "/" + rel; }
-
-std::string read_text(const std::string& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 RunResult run_mem(const Study& s, const std::string& out = {}) {
   MpiSession mpi;
@@ -42,35 +33,6 @@ RunResult run_mem(const Study& s, const std::string& out = {}) {
   ro.plots = false;
   if (!out.empty()) ro.out_dir = out;
   return run_study(s, ro, mpi);
-}
-
-std::string input_error(const std::string& text) {
-  try {
-    study_from(text);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError for:\n" << text;
-  return {};
-}
-
-std::string tmpdir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / fmt::format("bionicwear_pop_{}_{}", name, ::getpid());
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
-
-int sh(const std::string& cmd) {
-  const int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string cli() { return BIONICWEAR_CLI; }
-
-nlohmann::json read_json(const std::string& f) {
-  std::ifstream in(f);
-  return nlohmann::json::parse(in);
 }
 
 /// Hypervolume of a two-objective point set (minimised) against ref,
@@ -145,30 +107,30 @@ TEST(Expression, EvaluatesObjectivesAndConstraintsAndRoundTrips) {
 TEST(Expression, ParseErrorsNameTheKeyTheExpressionAndTheRule) {
   const std::string head = "[study]\nobjective = \"expression\"\n[variables.x1]\nlower = 0.0\nupper = 1.0\n"
                            "[variables.x2]\nlower = 0.0\nupper = 1.0\n[objective]\n";
-  auto msg = input_error(head + "f1 = \"x1 + (x2\"\n");
+  auto msg = expect_input_error(head + "f1 = \"x1 + (x2\"\n");
   EXPECT_NE(msg.find("objective.f1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("x1 + (x2"), std::string::npos) << msg;
   EXPECT_NE(msg.find("does not parse"), std::string::npos) << msg;
-  msg = input_error(head + "f1 = \"x1\"\nf2 = \"x1 * z9\"\n");
+  msg = expect_input_error(head + "f1 = \"x1\"\nf2 = \"x1 * z9\"\n");
   EXPECT_NE(msg.find("objective.f2"), std::string::npos) << msg;
   EXPECT_NE(msg.find("z9"), std::string::npos) << msg;
   EXPECT_NE(msg.find("not a study variable"), std::string::npos) << msg;
-  msg = input_error(head + "f1 = \"x1\"\ng1 = \"x1 + x2\"\n");
+  msg = expect_input_error(head + "f1 = \"x1\"\ng1 = \"x1 + x2\"\n");
   EXPECT_NE(msg.find("objective.g1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("A <= B"), std::string::npos) << msg;
-  msg = input_error(head + "f1 = \"x1\"\ng1 = \"x1 <= q\"\n");
+  msg = expect_input_error(head + "f1 = \"x1\"\ng1 = \"x1 <= q\"\n");
   EXPECT_NE(msg.find("objective.g1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("q"), std::string::npos) << msg;
-  msg = input_error(head + "f1 = \"x1\"\nh1 = \"x2\"\n");
+  msg = expect_input_error(head + "f1 = \"x1\"\nh1 = \"x2\"\n");
   EXPECT_NE(msg.find("objective.h1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("unknown key"), std::string::npos) << msg;
-  msg = input_error(head + "f2 = \"x1\"\n");
+  msg = expect_input_error(head + "f2 = \"x1\"\n");
   EXPECT_NE(msg.find("objective.f1"), std::string::npos) << msg;
 }
 
 // ------------------------------------------------------------ bad input ----
 TEST(Population, BadInputIsExit2NamingKeyValueRuleAndWritesNothing) {
-  const std::string base = tmpdir("bad");
+  const std::string base = made_tmpdir("bad");
   const std::string mo = kSmallMo;
   auto replace = [](std::string t, const std::string& from, const std::string& to) {
     const auto p = t.find(from);
@@ -224,7 +186,7 @@ TEST(Population, Zdt1HypervolumeIsAtLeast98PercentOfTheTrueFront) {
 }
 
 TEST(Population, ConstrainedTwoObjectiveFrontIsFeasibleAndCoversTheTrueFront) {
-  const std::string out = tmpdir("constr");
+  const std::string out = made_tmpdir("constr");
   const Study s = load_study(source("studies/opt/constr_nsga2.toml"), "optimize");
   const RunResult r = run_mem(s, out);
   // Dense sampling of the true front (x1 in [7/18, 2/3]: x2 = 6 - 9 x1; then x2 = 0).
@@ -290,7 +252,7 @@ TEST(Population, NoisySingleObjectiveWithin2PercentOfTheGridOptimumWithAFifthOfI
 
 // -------------------------------------------------------------- resume ----
 TEST(Population, KilledNsga2ResumesMidGenerationToTheSameFront) {
-  const std::string base = tmpdir("resume");
+  const std::string base = made_tmpdir("resume");
   std::ofstream(base + "/study.toml") << kSmallMo;
   const std::string f = base + "/study.toml", run = cli() + " optimize " + f + " -q --no-plots -o ";
   ASSERT_EQ(sh(run + base + "/full"), 0);
@@ -328,7 +290,7 @@ TEST(Population, KilledNsga2ResumesMidGenerationToTheSameFront) {
 TEST(Population, TwoRanksGiveTheSameFrontAsOne) {
   const std::string mpiexec = BIONICWEAR_MPIEXEC;
   if (mpiexec.empty() || !fs::exists(mpiexec)) GTEST_SKIP() << "no mpiexec";
-  const std::string base = tmpdir("mpi");
+  const std::string base = made_tmpdir("mpi");
   std::ofstream(base + "/study.toml") << kSmallMo;
   const std::string f = base + "/study.toml";
   ASSERT_EQ(sh(cli() + " optimize " + f + " -q --no-plots -o " + base + "/one"), 0);
@@ -350,7 +312,7 @@ TEST(Population, TwoRanksGiveTheSameFrontAsOne) {
 
 // ------------------------------------------------------ model objectives ----
 TEST(Population, WearAgainstThroughputRatioFromAModel) {
-  const std::string out = tmpdir("wear_tp");
+  const std::string out = made_tmpdir("wear_tp");
   const Study s = study_from(R"([study]
 objective = "analytic:sphere"
 seed = 2
@@ -398,7 +360,7 @@ objectives = ["wear", "throughput_ratio"]
 
 // ------------------------------------------------------- active bounds ----
 TEST(Report, ActiveBoundsFlagBoundAndRuleActiveAtTheBestForEveryAlgorithm) {
-  const std::string base = tmpdir("active");
+  const std::string base = made_tmpdir("active");
   const std::string text = R"([study]
 objective = "analytic:sphere"
 [objective]

@@ -1,0 +1,80 @@
+#pragma once
+// Helpers shared by the optimiser's test files: study text to a Study,
+// the InputError a text raises, scratch folders, the CLI, and reading
+// back what a run wrote.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "design/util/error.hpp"
+#include "optimize/study.hpp"
+
+namespace bionicwear::opt::test {
+
+inline Study study_from(const std::string& text, const std::string& command = "optimize") {
+  return parse_study(toml::parse(text), "test.toml", command);
+}
+
+/// The InputError's message for `text` (a test failure if there is none).
+inline std::string expect_input_error(const std::string& text, const std::string& command = "optimize") {
+  try {
+    study_from(text, command);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for:\n" << text;
+  return {};
+}
+
+/// A scratch path, removed (not created).
+inline std::string tmpdir(const std::string& name) {
+  const std::filesystem::path p =
+      std::filesystem::temp_directory_path() / fmt::format("bionicwear_opt_{}_{}", name, ::getpid());
+  std::filesystem::remove_all(p);
+  return p.string();
+}
+/// A scratch folder, empty.
+inline std::string made_tmpdir(const std::string& name) {
+  const std::string p = tmpdir(name);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+inline int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+inline std::string cli() { return BIONICWEAR_CLI; }
+inline std::string source(const std::string& rel) { return std::string(BIONICWEAR_SOURCE_DIR) + "/" + rel; }
+
+inline std::string read_text(const std::string& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+inline nlohmann::json read_json(const std::string& f) {
+  std::ifstream in(f);
+  return nlohmann::json::parse(in);
+}
+inline std::vector<nlohmann::json> read_history(const std::string& dir) {
+  std::vector<nlohmann::json> v;
+  std::ifstream in(dir + "/history.jsonl");
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) v.push_back(nlohmann::json::parse(line));
+  return v;
+}
+
+}  // namespace bionicwear::opt::test
