@@ -9,6 +9,7 @@ PKGS=(
   libnlopt-cxx-dev       # optimisation algorithms
   libpagmo-dev           # population / multi-objective optimisers (NSGA-II, pso_gen, gaco), hypervolume
   libmuparser-dev        # expression objectives and constraints (objective = "expression")
+  zlib1g-dev             # CRC-32 of DEM checkpoints
   libeigen3-dev          # small dense linear algebra
   libopenmpi-dev openmpi-bin   # distributed sweeps
   libtomlplusplus-dev    # study/design files
