@@ -15,6 +15,7 @@
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include "design/util/error.hpp"
+#include "mesher/mesh_metrics.hpp"
 
 namespace bionicwear::mesher {
 namespace {
@@ -76,11 +77,6 @@ struct CentroidHash {
 
 }  // namespace
 
-double signed_volume(const WallMesh& m) {
-  double v = 0;
-  for (const auto& f : m.triangles) v += dot(m.vertices[f[0]], cross(m.vertices[f[1]], m.vertices[f[2]]));
-  return v / 6.0;
-}
 
 VertexOffsets vertex_offsets(const WallMesh& m, const std::vector<double>& depth) {
   const auto tri = triangle_info(m);
@@ -174,6 +170,7 @@ WallMesh removal_region(const WallMesh& m, const std::vector<double>& depth, dou
 std::vector<double> smooth_depth(const WallMesh& m, const std::vector<double>& depth, double radius) {
   const auto tri = triangle_info(m);
   std::vector<double> out(depth.size(), 0.0);
+  if (!(radius > 0)) radius = 1.5 * mean_edge(m);
   if (!(radius > 0)) return depth;
   CentroidHash hash{radius, {}};
   for (std::uint32_t i = 0; i < tri.size(); ++i) {
@@ -216,15 +213,14 @@ WornSolid wear_offset(const WallMesh& solid, const std::vector<double>& depth_in
     r.booked_volume_m3 += tri[i].area * depth_in[i];
     dmax_in = std::max(dmax_in, depth_in[i]);
   }
-  const double radius = o.smoothing_radius_m > 0 ? o.smoothing_radius_m : 1.5 * mean_edge(solid);
-  const std::vector<double> depth = smooth_depth(solid, depth_in, radius);
+  const std::vector<double> depth = smooth_depth(solid, depth_in, o.smoothing_radius_m);
   for (std::size_t i = 0; i < depth.size(); ++i) {
     r.applied_volume_m3 += tri[i].area * depth[i];
     r.max_depth_m = std::max(r.max_depth_m, depth[i]);
   }
   const double voxel = o.voxel_m > 0 ? o.voxel_m : std::clamp(r.max_depth_m / 4, 0.05e-3, 0.5e-3);
   r.voxel_m = voxel;
-  r.input_volume_m3 = signed_volume(solid);
+  r.input_volume_m3 = mesh_signed_volume(solid);
   double area = 0;
   for (const auto& t : tri) area += t.area;
   const float ex_band = 3.0f;
@@ -264,13 +260,13 @@ WornSolid wear_offset(const WallMesh& solid, const std::vector<double>& depth_in
       m.triangles.push_back({f[0], f[2], f[1]});
       m.triangles.push_back({f[0], f[3], f[2]});
     }
-    if (signed_volume(m) < 0)
+    if (mesh_signed_volume(m) < 0)
       for (auto& f : m.triangles) std::swap(f[1], f[2]);
     m.zone.assign(m.triangles.size(), 0);
     m.zone_names = {"solid"};
     return m;
   };
-  r.voxel_volume_m3 = signed_volume(extract(*grid));
+  r.voxel_volume_m3 = mesh_signed_volume(extract(*grid));
 
   // The removed region R lies between the worn faces and the same faces
   // moved inwards along their vertex normals by their depth (a closed mesh:
@@ -299,7 +295,7 @@ WornSolid wear_offset(const WallMesh& solid, const std::vector<double>& depth_in
   }
   r.active_voxels = grid->activeVoxelCount();
   r.mesh = extract(*grid);
-  r.removed_volume_m3 = r.voxel_volume_m3 - signed_volume(r.mesh);
+  r.removed_volume_m3 = r.voxel_volume_m3 - mesh_signed_volume(r.mesh);
   return r;
 }
 

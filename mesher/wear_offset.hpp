@@ -72,12 +72,10 @@ WallMesh displace(const WallMesh& mesh, const VertexOffsets& offsets);
 /// that it shares no surface with the solid.
 WallMesh removal_region(const WallMesh& mesh, const std::vector<double>& depth_m, double margin_m);
 
-/// Signed volume of a closed triangle mesh (m³; > 0 when outward).
-double signed_volume(const WallMesh& mesh);
-
-/// Per-triangle depth spread over `radius_m` among triangles facing the
-/// same way (normals within 60°): a tent-weighted mean that keeps a uniform
-/// depth uniform, scaled to conserve Σ A d exactly.
+/// Per-triangle depth spread over `radius_m` (≤ 0: 1.5 × the mean edge)
+/// among triangles facing the same way (normals within 60°): a tent-
+/// weighted mean that keeps a uniform depth uniform, scaled to conserve
+/// Σ A d exactly.  (Volumes: mesh_signed_volume in mesher/mesh_metrics.hpp.)
 std::vector<double> smooth_depth(const WallMesh& mesh, const std::vector<double>& depth_m, double radius_m);
 
 /// Offsets the closed, outward `solid` inwards by `depth_m` (one value ≥ 0

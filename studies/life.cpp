@@ -15,6 +15,7 @@
 #include "design/util/atomic_file.hpp"
 #include "dem/core/binary_io.hpp"
 #include "design/util/error.hpp"
+#include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
@@ -111,15 +112,6 @@ WallMesh wall_of(const WallMesh& solid, const Top& top) {
   return w;
 }
 
-double tri_area(const WallMesh& m, std::size_t j) {
-  const auto& f = m.triangles[j];
-  const auto &a = m.vertices[f[0]], &b = m.vertices[f[1]], &c = m.vertices[f[2]];
-  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-  const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-  return 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
-}
-
 /// Texture elements: connected patches of texture-zone triangles; each
 /// element's vertices and original height (the most its vertices rise).
 struct Elements {
@@ -198,17 +190,14 @@ std::vector<double> drop_rates(const WallMesh& wall, const std::vector<double>& 
       flattest(wall.vertices.size(), 0.2);
   for (std::size_t j = 0; j < wall.triangles.size(); ++j) {
     const auto& f = wall.triangles[j];
-    const auto &a = wall.vertices[f[0]], &b = wall.vertices[f[1]], &c = wall.vertices[f[2]];
-    const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-    const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-    const std::array<double, 3> n{uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 0)) continue;
+    const double aj = mesher::triangle_area(wall, j);
+    if (!(aj > 0)) continue;
+    const auto n = mesher::triangle_normal(wall, j);
     double cos_lean = 0;
-    for (auto v : f) cos_lean += (n[0] * dir[v][0] + n[1] * dir[v][1] + n[2] * dir[v][2]) / (3 * len);
+    for (auto v : f) cos_lean += (n[0] * dir[v][0] + n[1] * dir[v][1] + n[2] * dir[v][2]) / 3;
     for (auto v : f) {
-      vol[v] += 0.5 * len * rate[j];
-      area[v] += 0.5 * len;
+      vol[v] += aj * rate[j];
+      area[v] += aj;
       flattest[v] = std::max(flattest[v], cos_lean);
     }
   }
@@ -323,7 +312,7 @@ DepthMap depth_map(const WallMesh& wall, const std::vector<double>& vdepth) {
     for (auto v : f) s += wall.surface_coords[v][0] / 3, w += wall.surface_coords[v][1] / 3, d += vdepth[v] / 3;
     const int is = std::clamp(static_cast<int>((s - m.s0) / m.ds), 0, m.ns - 1);
     const int iw = std::clamp(static_cast<int>((w - m.w0) / m.dw), 0, m.nw - 1);
-    const double a = tri_area(wall, j);
+    const double a = mesher::triangle_area(wall, j);
     vol[static_cast<std::size_t>(is * m.nw + iw)] += a * d;
     area[static_cast<std::size_t>(is * m.nw + iw)] += a;
   }
@@ -519,18 +508,11 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const W
     std::vector<double> rate(wall.triangles.size());
     double volume_rate = 0;
     for (std::size_t j = 0; j < rate.size(); ++j) {
-      const double a = tri_area(wall, j);
+      const double a = mesher::triangle_area(wall, j);
       rate[j] = a > 0 ? std::max(0.0, ew.tri_volume_m3[j]) / a / ew.window_s : 0.0;
       volume_rate += std::max(0.0, ew.tri_volume_m3[j]) / ew.window_s;
     }
-    double edge = 0;
-    for (const auto& f : wall.triangles) {
-      const auto &a = wall.vertices[f[0]], &b = wall.vertices[f[1]];
-      edge += std::hypot(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-    }
-    edge /= static_cast<double>(std::max<std::size_t>(1, wall.triangles.size()));
-    const double radius = life.smoothing_radius_m > 0 ? life.smoothing_radius_m : 1.5 * edge;
-    rate = mesher::smooth_depth(wall, rate, radius);
+    rate = mesher::smooth_depth(wall, rate, life.smoothing_radius_m);
     const std::vector<double> drop = drop_rates(wall, rate, thickness_dir);
     double max_rate = 0;
     for (double r : drop) max_rate = std::max(max_rate, r);
@@ -580,18 +562,18 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const W
     std::vector<double> depth(rate.size());
     for (std::size_t j = 0; j < rate.size(); ++j) {
       depth[j] = rate[j] * dt;
-      rec.booked_volume_m3 += tri_area(wall, j) * depth[j];
+      rec.booked_volume_m3 += mesher::triangle_area(wall, j) * depth[j];
     }
     // The drops are scaled, uniformly, until the liner loses the volume
     // booked (the flattest-face lean under-removes a little at concave
     // edges, where the faces' offsets overlap; the factor is reported).
-    const double v_before = mesher::signed_volume(solid);
+    const double v_before = mesher::mesh_signed_volume(solid);
     const std::vector<std::array<double, 3>> before(solid.vertices.begin(),
                                                     solid.vertices.begin() + static_cast<std::ptrdiff_t>(top.nv));
     auto apply = [&](double scale) {
       for (std::size_t v = 0; v < top.nv; ++v)
         for (int c = 0; c < 3; ++c) solid.vertices[v][c] = before[v][c] - scale * drop[v] * dt * thickness_dir[v][c];
-      return v_before - mesher::signed_volume(solid);
+      return v_before - mesher::mesh_signed_volume(solid);
     };
     double scale = 1.0;
     for (int it = 0; it < 3 && rec.booked_volume_m3 > 0; ++it) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "design/util/error.hpp"
+#include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/wear_offset.hpp"
 
@@ -209,7 +210,7 @@ TEST(WearOffset, SmallStepsMoveVerticesAndKeepTheMesh) {
   ASSERT_EQ(moved.zone, b.zone);
   double booked = 0;
   for (std::size_t i = 0; i < d.size(); ++i) booked += tri(b, i).area * d[i];
-  const double removed = bionicwear::mesher::signed_volume(b) - bionicwear::mesher::signed_volume(moved);
+  const double removed = bionicwear::mesher::mesh_signed_volume(b) - bionicwear::mesher::mesh_signed_volume(moved);
   EXPECT_NEAR(removed / booked, 1.0, 0.02);
   const auto chk = bionicwear::mesher::check_solid(moved);
   EXPECT_TRUE(chk.ok()) << chk.problem;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "design/design.hpp"
+#include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "optimize/study.hpp"
 #include "studies/chute_objective.hpp"
@@ -53,10 +54,7 @@ EpochModel exposure_model(double k = 1e-9) {
     for (std::size_t j = 0; j < wall.triangles.size(); ++j) {
       const auto& f = wall.triangles[j];
       const auto &a = wall.vertices[f[0]], &b = wall.vertices[f[1]], &c = wall.vertices[f[2]];
-      const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
-      const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
-      const double area = 0.5 * std::sqrt(std::pow(uy * vz - uz * vy, 2) + std::pow(uz * vx - ux * vz, 2) +
-                                          std::pow(ux * vy - uy * vx, 2));
+      const double area = mesher::triangle_area(wall, j);
       const double h = std::max(0.0, (a[2] + b[2] + c[2]) / 3);  // the plate's top is z = 0
       ew.tri_volume_m3[j] = k * (1 + 3 * h / 2e-3) * area * ew.window_s;
     }
