@@ -46,13 +46,15 @@ find_package(muparser REQUIRED)             # expression objectives (optimize/ex
 # --- version header (stamped at build time: scripts/stamp.cmake) -------------
 find_package(Git QUIET)
 file(GLOB_RECURSE BIONICWEAR_MODEL_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/util/*.cpp ${PROJECT_SOURCE_DIR}/util/*.hpp
+     ${PROJECT_SOURCE_DIR}/analytic/*.cpp ${PROJECT_SOURCE_DIR}/analytic/*.hpp
      ${PROJECT_SOURCE_DIR}/design/*.cpp ${PROJECT_SOURCE_DIR}/design/*.hpp
      ${PROJECT_SOURCE_DIR}/mesher/*.cpp ${PROJECT_SOURCE_DIR}/mesher/*.hpp
      ${PROJECT_SOURCE_DIR}/dem/*.cpp ${PROJECT_SOURCE_DIR}/dem/*.hpp
      ${PROJECT_SOURCE_DIR}/studies/chute_case.cpp ${PROJECT_SOURCE_DIR}/studies/chute_case.hpp
      ${PROJECT_SOURCE_DIR}/studies/chute_objective.cpp ${PROJECT_SOURCE_DIR}/studies/chute_objective.hpp
      ${PROJECT_SOURCE_DIR}/studies/operating.cpp ${PROJECT_SOURCE_DIR}/studies/operating.hpp)
-list(FILTER BIONICWEAR_MODEL_SOURCES EXCLUDE REGEX "/design/util/(metadata|progress)\\.")
+list(FILTER BIONICWEAR_MODEL_SOURCES EXCLUDE REGEX "/util/(metadata|progress)\\.")
 string(REPLACE ";" "\n" BIONICWEAR_MODEL_LIST "${BIONICWEAR_MODEL_SOURCES}")
 file(WRITE ${PROJECT_BINARY_DIR}/generated/model_sources.txt "${BIONICWEAR_MODEL_LIST}\n")
 string(TOUPPER "${CMAKE_BUILD_TYPE}" BIONICWEAR_BT)
@@ -67,6 +69,8 @@ add_custom_target(bionicwear_stamp
                   COMMENT "provenance stamp (git revision, model hash)" VERBATIM)
 
 # --- stage libraries ---------------------------------------------------------
+add_subdirectory(util)
+add_subdirectory(analytic)
 add_subdirectory(design)
 add_subdirectory(mesher)
 add_subdirectory(dem)

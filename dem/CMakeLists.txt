@@ -1,8 +1,8 @@
-# dem: the embedded DEM wear core; dem/wear: wear laws and the analytical
-# wear-model library of thesis ch. 2 / 4 / 5 / 6.
+# dem: the embedded DEM wear core (particles, contacts, walls, wear laws,
+# scenarios, the verify and bench cases).
 file(GLOB_RECURSE BIONICWEAR_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(bionicwear_dem STATIC ${BIONICWEAR_DEM_SOURCES})
-target_link_libraries(bionicwear_dem PUBLIC bionicwear_mesher bionicwear_util OpenMP::OpenMP_CXX
+target_link_libraries(bionicwear_dem PUBLIC bionicwear_mesher bionicwear_analytic bionicwear_util OpenMP::OpenMP_CXX
                       PRIVATE bionicwear_warnings)
 # zlib: CRC-32 of simulate checkpoints (dem/scenario/run.cpp)
 find_package(ZLIB REQUIRED)

@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "design/design_toml.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::design {
 namespace {

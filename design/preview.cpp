@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "design/util/atomic_file.hpp"
+#include "util/atomic_file.hpp"
 
 namespace bionicwear::design {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::design {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 

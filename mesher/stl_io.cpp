@@ -12,8 +12,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 
 namespace bionicwear::mesher {

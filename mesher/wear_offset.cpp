@@ -14,7 +14,7 @@
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 
 namespace bionicwear::mesher {

@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::opt {
 namespace {

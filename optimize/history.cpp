@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::opt {
 

@@ -13,7 +13,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "optimize/evaluator.hpp"
 #include "optimize/expression.hpp"
 

@@ -8,8 +8,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/gnuplot.hpp"
+#include "util/atomic_file.hpp"
+#include "util/gnuplot.hpp"
 #include "optimize/population.hpp"
 
 namespace bionicwear::opt {

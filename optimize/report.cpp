@@ -8,9 +8,9 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/gnuplot.hpp"
-#include "design/util/metadata.hpp"
+#include "util/atomic_file.hpp"
+#include "util/gnuplot.hpp"
+#include "util/metadata.hpp"
 #include "optimize/population.hpp"
 #include "optimize/run.hpp"
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::opt {
 

@@ -12,8 +12,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/error.hpp"
-#include "design/util/progress.hpp"
+#include "util/error.hpp"
+#include "util/progress.hpp"
 #include "optimize/population.hpp"
 
 namespace bionicwear::opt {

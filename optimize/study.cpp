@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::opt {
 

@@ -13,9 +13,9 @@
 #include "dem/contact/timestep.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/wall.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "dem/wear/analytic/impact_chute.hpp"
-#include "design/util/error.hpp"
+#include "analytic/contact_models.hpp"
+#include "analytic/impact_chute.hpp"
+#include "util/error.hpp"
 #include "mesher/mesher.hpp"
 #include "optimize/evaluator.hpp"
 

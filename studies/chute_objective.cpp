@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "design/util/error.hpp"
-#include "design/util/metadata.hpp"
+#include "util/error.hpp"
+#include "util/metadata.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "optimize/evaluator.hpp"

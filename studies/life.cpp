@@ -12,9 +12,9 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "design/util/atomic_file.hpp"
+#include "util/atomic_file.hpp"
 #include "dem/core/binary_io.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"

@@ -12,10 +12,10 @@
 
 #include <fmt/format.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/gnuplot.hpp"
-#include "design/util/metadata.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/gnuplot.hpp"
+#include "util/metadata.hpp"
 #include "mesher/mesher.hpp"
 #include "studies/life.hpp"
 

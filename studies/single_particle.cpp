@@ -8,9 +8,9 @@
 #include <fmt/ranges.h>
 
 #include "dem/cases/verify.hpp"
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/gnuplot.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/gnuplot.hpp"
 
 namespace bionicwear::studies {
 namespace fs = std::filesystem;

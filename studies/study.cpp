@@ -17,18 +17,18 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/gnuplot.hpp"
-#include "design/util/metadata.hpp"
-#include "design/util/progress.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/gnuplot.hpp"
+#include "util/metadata.hpp"
+#include "util/progress.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"
-#include "dem/wear/analytic/chute_flow.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "dem/wear/analytic/impact_chute.hpp"
+#include "analytic/chute_flow.hpp"
+#include "analytic/contact_models.hpp"
+#include "analytic/impact_chute.hpp"
 #include "optimize/evaluator.hpp"
 #include "studies/operating.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include <fmt/format.h>
 
 namespace bionicwear::dem {

@@ -5,12 +5,12 @@
 #include <fmt/format.h>
 
 #include "dem/contact/timestep.hpp"
-#include "design/util/params.hpp"
+#include "util/params.hpp"
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "design/util/error.hpp"
-#include "design/util/params.hpp"
+#include "analytic/contact_models.hpp"
+#include "util/error.hpp"
+#include "util/params.hpp"
 
 namespace bionicwear::dem {
 

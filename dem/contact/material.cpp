@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::dem {
 

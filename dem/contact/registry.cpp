@@ -1,9 +1,9 @@
 #include "dem/contact/registry.hpp"
-#include "dem/contact/wear.hpp"
+#include "dem/wear/wear.hpp"
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::dem {
 

@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
+#include "util/error.hpp"
+#include "analytic/contact_models.hpp"
 
 namespace bionicwear::dem {
 

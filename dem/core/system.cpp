@@ -13,9 +13,9 @@
 
 #include <fmt/format.h>
 
-#include "dem/contact/wear.hpp"
+#include "dem/wear/wear.hpp"
 #include "dem/walls/triangle.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::dem {
 

@@ -11,7 +11,7 @@
 #include "dem/contact/timestep.hpp"
 #include "dem/scenario/scenario.hpp"
 #include "dem/walls/primitives.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/stl_io.hpp"
 
 namespace bionicwear::dem {

@@ -14,15 +14,15 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
-#include "dem/contact/wear.hpp"
+#include "dem/wear/wear.hpp"
 #include "dem/core/binary_io.hpp"
 #include "dem/io/particle_vtk.hpp"
 #include "dem/scenario/scenario.hpp"
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/metadata.hpp"
-#include "design/util/output_dir.hpp"
-#include "design/util/progress.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/metadata.hpp"
+#include "util/output_dir.hpp"
+#include "util/progress.hpp"
 #include "mesher/vtk_io.hpp"
 
 namespace bionicwear::dem {

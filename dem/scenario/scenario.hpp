@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/core/system.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/output_dir.hpp"
 
 namespace bionicwear::dem {
 

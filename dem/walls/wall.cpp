@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "dem/walls/triangle.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::dem {
 

@@ -1,5 +1,5 @@
 // `bionicwear analytic` — the closed-form wear models of
-// dem/wear/analytic/registry.hpp:
+// analytic/registry.hpp:
 //   bionicwear analytic list [--json]
 //   bionicwear analytic MODEL key=value ...   -> one JSON object on stdout
 #include <cstdio>
@@ -8,9 +8,9 @@
 
 #include <fmt/format.h>
 
-#include "dem/wear/analytic/registry.hpp"
-#include "design/util/error.hpp"
-#include "design/util/params.hpp"
+#include "analytic/registry.hpp"
+#include "util/error.hpp"
+#include "util/params.hpp"
 #include "studies/cli/commands.hpp"
 
 namespace bionicwear::cli {

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/cases/bench.hpp"
-#include "design/util/metadata.hpp"
+#include "util/metadata.hpp"
 #include "studies/cli/commands.hpp"
 
 namespace bionicwear::cli {

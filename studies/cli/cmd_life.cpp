@@ -1,8 +1,8 @@
 // bionicwear life FILE.toml -o DIR [--fidelity fast|slice|full] [--max-epochs N] [--jobs N]
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/life.hpp"
 

@@ -13,9 +13,9 @@
 
 #include "design/design.hpp"
 #include "design/preview.hpp"
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/stl_io.hpp"

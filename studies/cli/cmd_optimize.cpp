@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
 #include "optimize/run.hpp"
 #include "studies/cli/commands.hpp"
 

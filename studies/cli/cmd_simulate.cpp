@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "dem/scenario/scenario.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "studies/cli/commands.hpp"
 
 namespace bionicwear::cli {

@@ -12,11 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/cases/verify.hpp"
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
-#include "design/util/params.hpp"
-#include "design/util/atomic_file.hpp"
-#include "design/util/metadata.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
+#include "util/params.hpp"
+#include "util/atomic_file.hpp"
+#include "util/metadata.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/single_particle.hpp"
 

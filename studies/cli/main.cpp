@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/error.hpp"
-#include "design/util/metadata.hpp"
+#include "util/error.hpp"
+#include "util/metadata.hpp"
 #include "studies/chute_objective.hpp"
 #include "studies/cli/commands.hpp"
 

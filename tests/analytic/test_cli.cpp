@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/registry.hpp"
+#include "util/error.hpp"
+#include "analytic/registry.hpp"
 
 namespace ana = bionicwear::analytic;
 using bionicwear::InputError;

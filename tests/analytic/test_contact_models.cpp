@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
+#include "util/error.hpp"
+#include "analytic/contact_models.hpp"
 
 namespace ana = bionicwear::analytic;
 using bionicwear::InputError;

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/abrasive_factors.hpp"
-#include "dem/wear/analytic/erosion.hpp"
-#include "dem/wear/analytic/registry.hpp"
-#include "dem/wear/analytic/sliding_wear.hpp"
+#include "util/error.hpp"
+#include "analytic/abrasive_factors.hpp"
+#include "analytic/erosion.hpp"
+#include "analytic/registry.hpp"
+#include "analytic/sliding_wear.hpp"
 
 namespace ana = bionicwear::analytic;
 using bionicwear::InputError;

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "dem/wear/analytic/detail/quadrature.hpp"
+#include "analytic/detail/quadrature.hpp"
 
 namespace q = bionicwear::analytic::detail;
 

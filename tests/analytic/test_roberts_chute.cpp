@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/chute_flow.hpp"
-#include "dem/wear/analytic/registry.hpp"
+#include "util/error.hpp"
+#include "analytic/chute_flow.hpp"
+#include "analytic/registry.hpp"
 
 namespace ana = bionicwear::analytic;
 using bionicwear::InputError;

@@ -8,13 +8,13 @@
 
 #include <gtest/gtest.h>
 
-#include "design/util/error.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "dem/wear/analytic/flash_temperature.hpp"
-#include "dem/wear/analytic/impact_chute.hpp"
-#include "dem/wear/analytic/indentation.hpp"
-#include "dem/wear/analytic/registry.hpp"
-#include "dem/wear/analytic/sliding_wear.hpp"
+#include "util/error.hpp"
+#include "analytic/contact_models.hpp"
+#include "analytic/flash_temperature.hpp"
+#include "analytic/impact_chute.hpp"
+#include "analytic/indentation.hpp"
+#include "analytic/registry.hpp"
+#include "analytic/sliding_wear.hpp"
 
 namespace ana = bionicwear::analytic;
 using bionicwear::InputError;

@@ -12,7 +12,7 @@
 #include "dem/core/system.hpp"
 #include "dem/walls/primitives.hpp"
 #include "dem/walls/triangle.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/wall_mesh.hpp"
 
 using namespace bionicwear::dem;

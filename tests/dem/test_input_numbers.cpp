@@ -9,10 +9,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "design/util/params.hpp"
-#include "dem/wear/analytic/chute_flow.hpp"
-#include "dem/wear/analytic/detail/quadrature.hpp"
-#include "design/util/error.hpp"
+#include "util/params.hpp"
+#include "analytic/chute_flow.hpp"
+#include "analytic/detail/quadrature.hpp"
+#include "util/error.hpp"
 
 using bionicwear::InputError;
 namespace detail = bionicwear::analytic::detail;

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dem/scenario/scenario.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace fs = std::filesystem;
 using namespace bionicwear::dem;

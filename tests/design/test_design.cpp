@@ -8,7 +8,7 @@
 
 #include "design/design.hpp"
 #include "design/preview.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 using namespace bionicwear;
 using namespace bionicwear::design;

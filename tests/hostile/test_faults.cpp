@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
 #include "hostile.hpp"
 
 namespace {

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/stl_io.hpp"
 #include "mesher/vtk_io.hpp"

@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "design/design.hpp"
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "tests/mesher/design_files.hpp"

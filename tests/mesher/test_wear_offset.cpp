@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "mesher/mesh_metrics.hpp"
 #include "mesher/mesher.hpp"
 #include "mesher/wear_offset.hpp"

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "optimize/study.hpp"
 
 namespace bionicwear::opt::test {

@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "optimize/population.hpp"
 #include "optimize/run.hpp"
 #include "helpers.hpp"

@@ -17,7 +17,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 #include "optimize/robust.hpp"
 #include "optimize/run.hpp"
 #include "studies/chute_objective.hpp"

@@ -13,7 +13,7 @@
 #include <filesystem>
 
 #include "dem/core/system.hpp"
-#include "dem/wear/analytic/chute_flow.hpp"
+#include "analytic/chute_flow.hpp"
 #include "design/design.hpp"
 #include "mesher/mesher.hpp"
 

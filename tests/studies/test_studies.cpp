@@ -12,10 +12,10 @@
 
 #include <fmt/format.h>
 
-#include "dem/wear/analytic/chute_flow.hpp"
+#include "analytic/chute_flow.hpp"
 #include "design/design.hpp"
-#include "design/util/error.hpp"
-#include "design/util/metadata.hpp"
+#include "util/error.hpp"
+#include "util/metadata.hpp"
 #include "studies/chute_case.hpp"
 #include "studies/study.hpp"
 

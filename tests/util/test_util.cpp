@@ -4,10 +4,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
-#include "design/util/metadata.hpp"
-#include "design/util/params.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+#include "util/metadata.hpp"
+#include "util/params.hpp"
 
 using namespace bionicwear;
 namespace fs = std::filesystem;

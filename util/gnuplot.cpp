@@ -1,10 +1,10 @@
-#include "design/util/gnuplot.hpp"
+#include "util/gnuplot.hpp"
 
 #include <unistd.h>
 
 #include <cstdlib>
 
-#include "design/util/atomic_file.hpp"
+#include "util/atomic_file.hpp"
 
 namespace bionicwear {
 

@@ -4,11 +4,11 @@
 // physics functions of the model headers.
 #include <cmath>
 
-#include "dem/wear/analytic/chute_flow.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "dem/wear/analytic/detail/checks.hpp"
-#include "dem/wear/analytic/registry.hpp"
-#include "dem/wear/analytic/registry_rows.hpp"
+#include "analytic/chute_flow.hpp"
+#include "analytic/contact_models.hpp"
+#include "analytic/detail/checks.hpp"
+#include "analytic/registry.hpp"
+#include "analytic/registry_rows.hpp"
 
 namespace bionicwear::analytic::detail {
 

@@ -1,4 +1,4 @@
-#include "design/util/atomic_file.hpp"
+#include "util/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -7,8 +7,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "design/util/error.hpp"
-#include "design/util/output_dir.hpp"
+#include "util/error.hpp"
+#include "util/output_dir.hpp"
 
 namespace bionicwear {
 namespace {

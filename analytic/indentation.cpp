@@ -1,8 +1,8 @@
-#include "dem/wear/analytic/indentation.hpp"
+#include "analytic/indentation.hpp"
 
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

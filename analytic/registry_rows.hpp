@@ -3,7 +3,7 @@
 // each appends its rows.
 #include <vector>
 
-#include "dem/wear/analytic/registry.hpp"
+#include "analytic/registry.hpp"
 
 namespace bionicwear::analytic::detail {
 void append_more_models(std::vector<Model>& all);  // registry_models_more.cpp

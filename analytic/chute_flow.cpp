@@ -1,10 +1,10 @@
-#include "dem/wear/analytic/chute_flow.hpp"
+#include "analytic/chute_flow.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
-#include "dem/wear/analytic/detail/quadrature.hpp"
+#include "analytic/detail/checks.hpp"
+#include "analytic/detail/quadrature.hpp"
 
 namespace bionicwear::analytic {
 

@@ -1,11 +1,11 @@
-#include "design/util/params.hpp"
+#include "util/params.hpp"
 
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear {
 

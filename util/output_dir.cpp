@@ -1,4 +1,4 @@
-#include "design/util/output_dir.hpp"
+#include "util/output_dir.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,8 +12,8 @@
 
 #include <fmt/format.h>
 
-#include "design/util/atomic_file.hpp"
-#include "design/util/error.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear {
 namespace fs = std::filesystem;

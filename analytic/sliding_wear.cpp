@@ -1,8 +1,8 @@
-#include "dem/wear/analytic/sliding_wear.hpp"
+#include "analytic/sliding_wear.hpp"
 
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

@@ -1,9 +1,9 @@
-#include "dem/wear/analytic/erosion.hpp"
+#include "analytic/erosion.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

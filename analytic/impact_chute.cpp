@@ -1,8 +1,8 @@
-#include "dem/wear/analytic/impact_chute.hpp"
+#include "analytic/impact_chute.hpp"
 
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

@@ -1,9 +1,9 @@
-#include "dem/wear/analytic/flash_temperature.hpp"
+#include "analytic/flash_temperature.hpp"
 
 #include <array>
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

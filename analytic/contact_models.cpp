@@ -1,8 +1,8 @@
-#include "dem/wear/analytic/contact_models.hpp"
+#include "analytic/contact_models.hpp"
 
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

@@ -1,4 +1,4 @@
-#include "design/util/metadata.hpp"
+#include "util/metadata.hpp"
 
 #include <unistd.h>
 

@@ -1,13 +1,13 @@
-#include "dem/wear/analytic/registry.hpp"
+#include "analytic/registry.hpp"
 
 #include <cmath>
 #include <set>
 
 #include <fmt/format.h>
 
-#include "design/util/params.hpp"
-#include "design/util/error.hpp"
-#include "design/util/params.hpp"
+#include "util/params.hpp"
+#include "util/error.hpp"
+#include "util/params.hpp"
 
 namespace bionicwear::analytic {
 

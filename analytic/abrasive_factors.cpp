@@ -1,8 +1,8 @@
-#include "dem/wear/analytic/abrasive_factors.hpp"
+#include "analytic/abrasive_factors.hpp"
 
 #include <cmath>
 
-#include "dem/wear/analytic/detail/checks.hpp"
+#include "analytic/detail/checks.hpp"
 
 namespace bionicwear::analytic {
 

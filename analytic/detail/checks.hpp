@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "design/util/error.hpp"
+#include "util/error.hpp"
 
 namespace bionicwear::analytic::detail {
 

@@ -1,4 +1,4 @@
-#include "design/util/progress.hpp"
+#include "util/progress.hpp"
 
 #include <unistd.h>
 

@@ -2,15 +2,15 @@
 // thermal models (thesis ch. 2, 4.2.5, 5.2, 7.2).
 #include <cmath>
 
-#include "dem/wear/analytic/abrasive_factors.hpp"
-#include "dem/wear/analytic/contact_models.hpp"
-#include "dem/wear/analytic/detail/checks.hpp"
-#include "dem/wear/analytic/erosion.hpp"
-#include "dem/wear/analytic/flash_temperature.hpp"
-#include "dem/wear/analytic/impact_chute.hpp"
-#include "dem/wear/analytic/indentation.hpp"
-#include "dem/wear/analytic/registry_rows.hpp"
-#include "dem/wear/analytic/sliding_wear.hpp"
+#include "analytic/abrasive_factors.hpp"
+#include "analytic/contact_models.hpp"
+#include "analytic/detail/checks.hpp"
+#include "analytic/erosion.hpp"
+#include "analytic/flash_temperature.hpp"
+#include "analytic/impact_chute.hpp"
+#include "analytic/indentation.hpp"
+#include "analytic/registry_rows.hpp"
+#include "analytic/sliding_wear.hpp"
 
 namespace bionicwear::analytic::detail {
 
