@@ -1,14 +1,11 @@
 // `bionicwear life`: every design's chain of epochs on the DEM
 // (studies/life.hpp), run side by side, then the summary, the report and
 // its plots.
-#include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -17,6 +14,7 @@
 #include "util/gnuplot.hpp"
 #include "util/metadata.hpp"
 #include "mesher/mesher.hpp"
+#include "studies/case_pool.hpp"
 #include "studies/life.hpp"
 
 namespace bionicwear::studies {
@@ -273,7 +271,6 @@ nlohmann::json run_life_study(const LifeSpec& s, const fs::path& out, const Life
   const std::uint64_t seed = s.study.seeds.front();
   const std::size_t n = s.designs.size();
   const int jobs = study_jobs(opts.jobs, static_cast<int>(n));
-  const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
   std::mutex log_mu;
   auto log = [&](const std::string& line) {
     if (opts.quiet) return;
@@ -281,31 +278,16 @@ nlohmann::json run_life_study(const LifeSpec& s, const fs::path& out, const Life
     fmt::print(stderr, "life: {}\n", line);
   };
   std::vector<LifeResult> results(n);
-  std::exception_ptr error;
-  std::mutex error_mu;
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < n; i = next++) {
-      if (jobs > 1) omp_set_num_threads(threads_per_job);
-      try {
-        const LifeDesign& d = s.designs[i];
-        design::DesignParams p = d.params;
-        p.chute.thickness_m = s.study.liner_thickness_m;
-        const EpochModel model = dem_epoch_model(p, s.study.op, resolve_fidelity(s.study, s.study.fidelity, p), seed,
-                                                 s.life.resettle_s, s.plate, d.texture_material);
-        const mesher::WallMesh solid = life_solid(s, d);
-        results[i] = run_life_chain(d, s.life, solid, s.study.liner_thickness_m, model, out, max_epochs, log);
-        write_pvd(out / "designs" / d.name, results[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mu);
-        if (!error) error = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  const std::exception_ptr error = run_case_pool(n, jobs, [&](std::size_t i, const ThreadShare&) {
+    const LifeDesign& d = s.designs[i];
+    design::DesignParams p = d.params;
+    p.chute.thickness_m = s.study.liner_thickness_m;
+    const EpochModel model = dem_epoch_model(p, s.study.op, resolve_fidelity(s.study, s.study.fidelity, p), seed,
+                                             s.life.resettle_s, s.plate, d.texture_material);
+    const mesher::WallMesh solid = life_solid(s, d);
+    results[i] = run_life_chain(d, s.life, solid, s.study.liner_thickness_m, model, out, max_epochs, log);
+    write_pvd(out / "designs" / d.name, results[i]);
+  });
   if (error) std::rethrow_exception(error);
   nlohmann::json summary = life_summary(s, results);
   std::vector<std::string> warnings;
