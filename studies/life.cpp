@@ -454,23 +454,11 @@ LifeSpec load_life_study(const fs::path& path, const std::optional<Fidelity>& fi
 
 // ------------------------------------------------------------------ chain --
 
-LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const WallMesh& solid_in, double liner_m,
-                          const EpochModel& model, const fs::path& out, int max_epochs,
-                          const std::function<void(const std::string&)>& log) {
-  const fs::path dir = out / "designs" / d.name;
-  fs::create_directories(dir);
-  const fs::path solid_file = dir / "solid0.bin";
-  WallMesh solid = fs::exists(solid_file) ? read_solid(solid_file) : solid_in;
-  if (!fs::exists(solid_file)) write_solid(solid_file, solid);
-  const Top top = top_of(solid);
-  const WallMesh wall0 = wall_of(solid, top);
-  const auto thickness_dir = thickness_directions(solid, top);
-  const Elements elements = elements_of(wall0);
-  LifeResult res;
-  res.name = d.name;
-  res.has_texture = !elements.vertices.empty();
+namespace {
 
-  // Resume: the finished epochs (epoch.json is written last).
+/// The finished epochs of a design already on disk (epoch.json is written
+/// last) and the chain state after the last of them.
+ChainState resume_chain(const fs::path& dir, const WallMesh& solid, const Top& top, LifeResult& res) {
   ChainState st;
   st.vertices = solid.vertices;
   st.depth.assign(top.nv, 0.0);
@@ -490,6 +478,182 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const W
     if (st.vertices.size() != solid.vertices.size() || st.depth.size() != top.nv)
       throw InputError((ed / "state.bin").string() + ": does not match the design's geometry; remove the design's folder");
   }
+  return st;
+}
+
+/// An epoch's wear turned into rates: per-triangle depth rate (smoothed so
+/// that one hot triangle is no pit), per-vertex drop rate along the
+/// thickness direction, and their maxima.
+struct EpochRates {
+  std::vector<double> rate, drop;
+  double volume_rate = 0, max_rate = 0;
+};
+EpochRates epoch_rates(const WallMesh& wall, const EpochWear& ew, const LifeSettings& life,
+                       const std::vector<std::array<double, 3>>& thickness_dir) {
+  EpochRates r;
+  r.rate.resize(wall.triangles.size());
+  for (std::size_t j = 0; j < r.rate.size(); ++j) {
+    const double a = mesher::triangle_area(wall, j);
+    r.rate[j] = a > 0 ? std::max(0.0, ew.tri_volume_m3[j]) / a / ew.window_s : 0.0;
+    r.volume_rate += std::max(0.0, ew.tri_volume_m3[j]) / ew.window_s;
+  }
+  r.rate = mesher::smooth_depth(wall, r.rate, life.smoothing_radius_m);
+  r.drop = drop_rates(wall, r.rate, thickness_dir);
+  for (double x : r.drop) r.max_rate = std::max(r.max_rate, x);
+  return r;
+}
+
+/// The epoch's length: the depth step rule on the lowest element still
+/// standing (or the smooth step length), cut at the first wear-through and
+/// at the service time.  Fills the record's texture and step fields.
+double epoch_length(EpochRecord& rec, const LifeSettings& life, const Elements& elements, bool has_texture,
+                    const WallMesh& wall, const ChainState& st, const Top& top, const EpochRates& er,
+                    double liner_m) {
+  double h_ref = life.smooth_step_length_m;
+  if (has_texture) {
+    const auto h = element_heights(elements, wall, st.depth);
+    double hmin = 1e300, hsum = 0;
+    int standing = 0;
+    for (std::size_t e = 0; e < h.size(); ++e) {
+      hsum += h[e];
+      if (h[e] > life.standing_fraction * elements.height0[e]) {
+        ++standing;
+        hmin = std::min(hmin, h[e]);
+      }
+    }
+    rec.texture_height_min_m = *std::min_element(h.begin(), h.end());
+    rec.texture_height_mean_m = hsum / static_cast<double>(h.size());
+    rec.elements_standing = standing;
+    if (standing > 0) h_ref = hmin;
+  }
+  rec.step_reference_m = h_ref;
+  double dt = life.max_depth_step_fraction * h_ref / er.max_rate;
+  // Wear-through: the first top vertex whose remaining material goes.
+  double t_through = 1e300;
+  for (std::size_t v = 0; v < top.nv; ++v) {
+    if (!(er.drop[v] > 0)) continue;
+    const double remaining = liner_m + wall.surface_coords[v][2] - st.depth[v];
+    t_through = std::min(t_through, std::max(0.0, remaining) / er.drop[v]);
+  }
+  if (t_through <= dt) {
+    dt = t_through;
+    rec.worn_through = true;
+  }
+  if (life.service_hours > 0) dt = std::min(dt, life.service_hours * kHour - st.service_s);
+  return dt;
+}
+
+/// Moves the top inwards by drop x dt along the thickness directions, the
+/// drops scaled uniformly until the liner loses the volume booked (the
+/// flattest-face lean under-removes a little at concave edges, where the
+/// faces' offsets overlap; the factor is reported).  A wear-through ends
+/// at the first point through, uncorrected.  Returns the top's vertices
+/// before the move; `depth` receives the per-triangle depth of the epoch.
+std::vector<std::array<double, 3>> wear_solid(WallMesh& solid, const WallMesh& wall, const Top& top,
+                                              const EpochRates& er, double dt,
+                                              const std::vector<std::array<double, 3>>& thickness_dir,
+                                              EpochRecord& rec, ChainState& st, std::vector<double>& depth) {
+  depth.resize(er.rate.size());
+  for (std::size_t j = 0; j < er.rate.size(); ++j) {
+    depth[j] = er.rate[j] * dt;
+    rec.booked_volume_m3 += mesher::triangle_area(wall, j) * depth[j];
+  }
+  const double v_before = mesher::mesh_signed_volume(solid);
+  const std::vector<std::array<double, 3>> before(solid.vertices.begin(),
+                                                  solid.vertices.begin() + static_cast<std::ptrdiff_t>(top.nv));
+  auto apply = [&](double scale) {
+    for (std::size_t v = 0; v < top.nv; ++v)
+      for (int c = 0; c < 3; ++c) solid.vertices[v][c] = before[v][c] - scale * er.drop[v] * dt * thickness_dir[v][c];
+    return v_before - mesher::mesh_signed_volume(solid);
+  };
+  double scale = 1.0;
+  for (int it = 0; it < 3 && rec.booked_volume_m3 > 0; ++it) {
+    const double removed = apply(scale);
+    if (!(removed > 0)) break;
+    scale *= rec.booked_volume_m3 / removed;
+  }
+  if (!rec.worn_through) {
+    rec.volume_correction = scale;
+  } else {
+    scale = 1.0;
+  }
+  rec.removed_volume_m3 = apply(scale);
+  for (std::size_t v = 0; v < top.nv; ++v) st.depth[v] += scale * er.drop[v] * dt;
+  return before;
+}
+
+/// The epoch's files: the worn wall (VTP with depth and rate), the depth
+/// map, and the worn liner as STL (from the level set once worn through,
+/// when the top may pass the back).
+void write_epoch_files(const fs::path& ed, const fs::path& out, const std::string& name, int k, const WallMesh& solid,
+                       const Top& top, const ChainState& st, const EpochRates& er,
+                       const std::vector<std::array<double, 3>>& before, const std::vector<double>& depth,
+                       double liner_m, const fs::path& dir, EpochRecord& rec,
+                       const std::function<void(const std::string&)>& log) {
+  fs::create_directories(ed);
+  const WallMesh worn_wall = wall_of(solid, top);
+  std::vector<double> tri_depth(worn_wall.triangles.size()), tri_rate(er.rate);
+  for (std::size_t j = 0; j < tri_depth.size(); ++j) {
+    const auto& f = worn_wall.triangles[j];
+    tri_depth[j] = (st.depth[f[0]] + st.depth[f[1]] + st.depth[f[2]]) / 3;
+  }
+  mesher::write_vtp(ed / "wall.vtp", worn_wall, {{"depth_m", tri_depth}, {"depth_rate_m_s", tri_rate}});
+  write_depth_map_csv(ed / "depth_map.csv", depth_map(worn_wall, st.depth));
+  if (rec.worn_through) {
+    try {
+      WallMesh prev = solid;
+      for (std::size_t v = 0; v < top.nv; ++v) prev.vertices[v] = before[v];
+      std::vector<double> full(prev.triangles.size(), 0.0);
+      std::copy(depth.begin(), depth.end(), full.begin());
+      mesher::WearOffsetOptions wo;
+      wo.voxel_m = std::max(0.25e-3, liner_m / 40);
+      mesher::write_stl(mesher::wear_offset(prev, full, wo).mesh, ed / "worn.stl", true, mesher::LengthUnit::mm);
+      rec.stl = fs::relative(ed / "worn.stl", out).string();
+    } catch (const std::exception& e) {
+      if (log) log(fmt::format("{}: epoch {}: worn-through liner not exported ({})", name, k, e.what()));
+    }
+  } else {
+    const mesher::SolidCheck chk = mesher::check_solid(solid);
+    if (!chk.ok())
+      throw SimulationError(fmt::format("{}: epoch {}: the worn liner is not a valid solid ({}); the epochs before "
+                                        "it are kept in {}",
+                                        name, k, chk.problem, dir.string()));
+    mesher::write_stl(solid, ed / "worn.stl", true, mesher::LengthUnit::mm);
+    rec.stl = fs::relative(ed / "worn.stl", out).string();
+  }
+}
+
+std::string epoch_log_line(const std::string& name, const EpochRecord& rec, double max_rate) {
+  return fmt::format("{}: epoch {} at {:.1f} h for {:.1f} h: wear {:.3e} m3/s, max depth rate {:.1f} um/h, texture "
+                     "{}, thinnest {:.2f} mm, removed/booked {:.4f}{}",
+                     name, rec.epoch, rec.service_hours, rec.duration_hours, rec.wear_rate_m3_s,
+                     max_rate * kHour * 1e6,
+                     rec.texture_height_min_m ? fmt::format("{:.2f} mm min, {} standing",
+                                                            *rec.texture_height_min_m * 1e3, rec.elements_standing)
+                                              : std::string("none"),
+                     rec.min_remaining_m * 1e3,
+                     rec.booked_volume_m3 > 0 ? rec.removed_volume_m3 / rec.booked_volume_m3 : 0.0,
+                     rec.worn_through ? ", worn through" : "");
+}
+
+}  // namespace
+
+LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const WallMesh& solid_in, double liner_m,
+                          const EpochModel& model, const fs::path& out, int max_epochs,
+                          const std::function<void(const std::string&)>& log) {
+  const fs::path dir = out / "designs" / d.name;
+  fs::create_directories(dir);
+  const fs::path solid_file = dir / "solid0.bin";
+  WallMesh solid = fs::exists(solid_file) ? read_solid(solid_file) : solid_in;
+  if (!fs::exists(solid_file)) write_solid(solid_file, solid);
+  const Top top = top_of(solid);
+  const WallMesh wall0 = wall_of(solid, top);
+  const auto thickness_dir = thickness_directions(solid, top);
+  const Elements elements = elements_of(wall0);
+  LifeResult res;
+  res.name = d.name;
+  res.has_texture = !elements.vertices.empty();
+  ChainState st = resume_chain(dir, solid, top, res);
   solid.vertices = st.vertices;
   if (!res.epochs.empty() && log) log(fmt::format("{}: resumed after epoch {}", d.name, res.epochs.back().epoch));
 
@@ -504,143 +668,32 @@ LifeResult run_life_chain(const LifeDesign& d, const LifeSettings& life, const W
     const EpochWear ew = model(wall, k == 0 ? nullptr : &st.particles, k);
     if (ew.tri_volume_m3.size() != wall.triangles.size() || !(ew.window_s > 0))
       throw SimulationError(fmt::format("{}: epoch {}: the DEM window measured no wear map", d.name, k));
-    // Depth rate per triangle, smoothed so that one hot triangle is no pit.
-    std::vector<double> rate(wall.triangles.size());
-    double volume_rate = 0;
-    for (std::size_t j = 0; j < rate.size(); ++j) {
-      const double a = mesher::triangle_area(wall, j);
-      rate[j] = a > 0 ? std::max(0.0, ew.tri_volume_m3[j]) / a / ew.window_s : 0.0;
-      volume_rate += std::max(0.0, ew.tri_volume_m3[j]) / ew.window_s;
-    }
-    rate = mesher::smooth_depth(wall, rate, life.smoothing_radius_m);
-    const std::vector<double> drop = drop_rates(wall, rate, thickness_dir);
-    double max_rate = 0;
-    for (double r : drop) max_rate = std::max(max_rate, r);
-    if (!(max_rate > 0)) throw SimulationError(fmt::format("{}: epoch {}: no wear measured on the wall", d.name, k));
+    const EpochRates er = epoch_rates(wall, ew, life, thickness_dir);
+    if (!(er.max_rate > 0)) throw SimulationError(fmt::format("{}: epoch {}: no wear measured on the wall", d.name, k));
 
     EpochRecord rec;
     rec.epoch = k;
     rec.service_hours = st.service_s / kHour;
-    rec.wear_rate_m3_s = volume_rate * ew.scale_to_full;
-    rec.max_depth_rate_m_s = max_rate;
+    rec.wear_rate_m3_s = er.volume_rate * ew.scale_to_full;
+    rec.max_depth_rate_m_s = er.max_rate;
     rec.case_result = ew.case_result;
-    // Reference height: the lowest element still standing, or the smooth length.
-    double h_ref = life.smooth_step_length_m;
-    if (res.has_texture) {
-      const auto h = element_heights(elements, wall, st.depth);
-      double hmin = 1e300, hsum = 0;
-      int standing = 0;
-      for (std::size_t e = 0; e < h.size(); ++e) {
-        hsum += h[e];
-        if (h[e] > life.standing_fraction * elements.height0[e]) {
-          ++standing;
-          hmin = std::min(hmin, h[e]);
-        }
-      }
-      rec.texture_height_min_m = *std::min_element(h.begin(), h.end());
-      rec.texture_height_mean_m = hsum / static_cast<double>(h.size());
-      rec.elements_standing = standing;
-      if (standing > 0) h_ref = hmin;
-    }
-    rec.step_reference_m = h_ref;
-    double dt = life.max_depth_step_fraction * h_ref / max_rate;
-    // Wear-through: the first top vertex whose remaining material goes.
-    double t_through = 1e300;
-    for (std::size_t v = 0; v < top.nv; ++v) {
-      if (!(drop[v] > 0)) continue;
-      const double remaining = liner_m + wall.surface_coords[v][2] - st.depth[v];
-      t_through = std::min(t_through, std::max(0.0, remaining) / drop[v]);
-    }
-    if (t_through <= dt) {
-      dt = t_through;
-      rec.worn_through = true;
-    }
-    if (life.service_hours > 0) dt = std::min(dt, life.service_hours * kHour - st.service_s);
+    const double dt = epoch_length(rec, life, elements, res.has_texture, wall, st, top, er, liner_m);
     rec.duration_hours = dt / kHour;
-
-    // Move the top inwards by rate x dt; book and measure the volume.
-    std::vector<double> depth(rate.size());
-    for (std::size_t j = 0; j < rate.size(); ++j) {
-      depth[j] = rate[j] * dt;
-      rec.booked_volume_m3 += mesher::triangle_area(wall, j) * depth[j];
-    }
-    // The drops are scaled, uniformly, until the liner loses the volume
-    // booked (the flattest-face lean under-removes a little at concave
-    // edges, where the faces' offsets overlap; the factor is reported).
-    const double v_before = mesher::mesh_signed_volume(solid);
-    const std::vector<std::array<double, 3>> before(solid.vertices.begin(),
-                                                    solid.vertices.begin() + static_cast<std::ptrdiff_t>(top.nv));
-    auto apply = [&](double scale) {
-      for (std::size_t v = 0; v < top.nv; ++v)
-        for (int c = 0; c < 3; ++c) solid.vertices[v][c] = before[v][c] - scale * drop[v] * dt * thickness_dir[v][c];
-      return v_before - mesher::mesh_signed_volume(solid);
-    };
-    double scale = 1.0;
-    for (int it = 0; it < 3 && rec.booked_volume_m3 > 0; ++it) {
-      const double removed = apply(scale);
-      if (!(removed > 0)) break;
-      scale *= rec.booked_volume_m3 / removed;
-    }
-    if (!rec.worn_through) {
-      rec.volume_correction = scale;
-    } else {
-      scale = 1.0;  // a wear-through ends at the first point through, uncorrected
-    }
-    rec.removed_volume_m3 = apply(scale);
-    for (std::size_t v = 0; v < top.nv; ++v) st.depth[v] += scale * drop[v] * dt;
+    std::vector<double> depth;
+    const auto before = wear_solid(solid, wall, top, er, dt, thickness_dir, rec, st, depth);
     rec.max_depth_m = *std::max_element(st.depth.begin(), st.depth.end());
     rec.min_remaining_m = 1e300;
     for (std::size_t v = 0; v < top.nv; ++v)
       rec.min_remaining_m = std::min(rec.min_remaining_m, liner_m + wall.surface_coords[v][2] - st.depth[v]);
 
     const fs::path ed = dir / fmt::format("epoch_{:03d}", k);
-    fs::create_directories(ed);
-    const WallMesh worn_wall = wall_of(solid, top);
-    std::vector<double> tri_depth(worn_wall.triangles.size()), tri_rate(rate);
-    for (std::size_t j = 0; j < tri_depth.size(); ++j) {
-      const auto& f = worn_wall.triangles[j];
-      tri_depth[j] = (st.depth[f[0]] + st.depth[f[1]] + st.depth[f[2]]) / 3;
-    }
-    mesher::write_vtp(ed / "wall.vtp", worn_wall, {{"depth_m", tri_depth}, {"depth_rate_m_s", tri_rate}});
-    write_depth_map_csv(ed / "depth_map.csv", depth_map(worn_wall, st.depth));
-    if (rec.worn_through) {
-      // The top may now pass the back: the holed liner comes from the level set.
-      try {
-        WallMesh prev = solid;
-        for (std::size_t v = 0; v < top.nv; ++v) prev.vertices[v] = before[v];
-        std::vector<double> full(prev.triangles.size(), 0.0);
-        std::copy(depth.begin(), depth.end(), full.begin());
-        mesher::WearOffsetOptions wo;
-        wo.voxel_m = std::max(0.25e-3, liner_m / 40);
-        mesher::write_stl(mesher::wear_offset(prev, full, wo).mesh, ed / "worn.stl", true, mesher::LengthUnit::mm);
-        rec.stl = fs::relative(ed / "worn.stl", out).string();
-      } catch (const std::exception& e) {
-        if (log) log(fmt::format("{}: epoch {}: worn-through liner not exported ({})", d.name, k, e.what()));
-      }
-    } else {
-      const mesher::SolidCheck chk = mesher::check_solid(solid);
-      if (!chk.ok())
-        throw SimulationError(fmt::format("{}: epoch {}: the worn liner is not a valid solid ({}); the epochs before "
-                                          "it are kept in {}",
-                                          d.name, k, chk.problem, dir.string()));
-      mesher::write_stl(solid, ed / "worn.stl", true, mesher::LengthUnit::mm);
-      rec.stl = fs::relative(ed / "worn.stl", out).string();
-    }
+    write_epoch_files(ed, out, d.name, k, solid, top, st, er, before, depth, liner_m, dir, rec, log);
     st.service_s += dt;
     st.vertices = solid.vertices;
     st.particles = ew.particles;
     write_state(ed / "state.bin", st);
     write_file_atomic(ed / "epoch.json", rec.to_json().dump(2) + "\n");
-    if (log)
-      log(fmt::format("{}: epoch {} at {:.1f} h for {:.1f} h: wear {:.3e} m3/s, max depth rate {:.1f} um/h, texture "
-                      "{}, thinnest {:.2f} mm, removed/booked {:.4f}{}",
-                      d.name, k, rec.service_hours, rec.duration_hours, rec.wear_rate_m3_s, max_rate * kHour * 1e6,
-                      rec.texture_height_min_m ? fmt::format("{:.2f} mm min, {} standing",
-                                                             *rec.texture_height_min_m * 1e3, rec.elements_standing)
-                                               : std::string("none"),
-                      rec.min_remaining_m * 1e3,
-                      rec.booked_volume_m3 > 0 ? rec.removed_volume_m3 / rec.booked_volume_m3 : 0.0,
-                      rec.worn_through ? ", worn through" : ""));
+    if (log) log(epoch_log_line(d.name, rec, er.max_rate));
     res.epochs.push_back(std::move(rec));
   }
   if (!res.epochs.empty() && res.epochs.back().worn_through)
