@@ -215,44 +215,48 @@ const CandidateResult* start_candidate(const Study& s, const RunResult& r) {
 
 }  // namespace
 
-void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
-  const fs::path dir = opt.out_dir;
-  write_file_atomic(dir / "history.csv", history_csv(s, h));
-  write_file_atomic(dir / "candidates.csv", candidates_csv(s, res));
-  if (opt.plots) write_plots(s, res, dir);
-  const std::string population_md = write_population_outputs(s, res, ev, dir, opt.plots);
+namespace {
 
-  const CandidateResult* best = res.best >= 0 ? &res.candidates[static_cast<std::size_t>(res.best)] : nullptr;
-  // best.toml: the best point and the resolved study.
-  {
-    toml::table t = resolved_toml(s);
-    if (best) {
-      toml::table b;
-      toml::table x;
-      for (const auto& [n, v] : best->x) x.insert(n, v);
-      b.insert("x", x);
-      b.insert("objective", best->mean);
-      b.insert("objective_std", best->std);
-      b.insert("replicates", best->n_ok);
-      if (std::isfinite(best->throughput_ratio)) b.insert("throughput_ratio", best->throughput_ratio);
-      const double red = reduction_pct(res, best->mean);
-      if (std::isfinite(red)) b.insert("reduction_pct", red);
-      t.insert("best", b);
-    }
-    std::ostringstream o;
-    o << "# bionicwear " << s.command << " result: [best] is the chosen design, the other tables the resolved study.\n"
-      << t << "\n";
-    write_file_atomic(dir / "best.toml", o.str());
+/// The best design against the study's start design (for the chute
+/// studies: the thesis's group 2).
+struct StartComparison {
+  const CandidateResult* start = nullptr;
+  double pct = NAN, se = NAN;  ///< best below start (%), and the difference's standard error
+};
+StartComparison compare_with_start(const Study& s, const RunResult& res, const CandidateResult* best) {
+  StartComparison c;
+  c.start = start_candidate(s, res);
+  if (c.start && best) {
+    c.pct = 100.0 * (c.start->mean - best->mean) / c.start->mean;
+    c.se = std::hypot(mean_standard_error(res, *c.start), mean_standard_error(res, *best));
   }
+  return c;
+}
+
+/// best.toml: the best point and the resolved study.
+void write_best_toml(const Study& s, const RunResult& res, const CandidateResult* best, const fs::path& dir) {
+  toml::table t = resolved_toml(s);
   if (best) {
-    if (auto exporter = ev.design_export()) {
-      try {
-        exporter(Candidate{best->x}, dir / "best.stl");
-      } catch (const std::exception& e) {
-        res.warnings.push_back(std::string("best.stl not written: ") + e.what());
-      }
-    }
+    toml::table b;
+    toml::table x;
+    for (const auto& [n, v] : best->x) x.insert(n, v);
+    b.insert("x", x);
+    b.insert("objective", best->mean);
+    b.insert("objective_std", best->std);
+    b.insert("replicates", best->n_ok);
+    if (std::isfinite(best->throughput_ratio)) b.insert("throughput_ratio", best->throughput_ratio);
+    const double red = reduction_pct(res, best->mean);
+    if (std::isfinite(red)) b.insert("reduction_pct", red);
+    t.insert("best", b);
   }
+  std::ostringstream o;
+  o << "# bionicwear " << s.command << " result: [best] is the chosen design, the other tables the resolved study.\n"
+    << t << "\n";
+  write_file_atomic(dir / "best.toml", o.str());
+}
+
+nlohmann::json summary_json(const Study& s, const RunResult& res, const History& h, const CandidateResult* best,
+                            const StartComparison& cmp, const std::vector<ActiveConstraint>& active) {
   nlohmann::json j;
   j["study"] = s.name;
   j["command"] = s.command;
@@ -270,15 +274,10 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                                                               : nlohmann::json(nullptr);
   j["throughput_ratio"] = best ? jnum(best->throughput_ratio) : nlohmann::json(nullptr);
   j["throughput_tol"] = s.throughput_tol;
-  // Against the start design (for the chute studies: the thesis's group 2).
-  const CandidateResult* start = start_candidate(s, res);
-  double vs_start_pct = NAN, vs_start_se = NAN;
-  if (start && best) {
-    vs_start_pct = 100.0 * (start->mean - best->mean) / start->mean;
-    vs_start_se = std::hypot(mean_standard_error(res, *start), mean_standard_error(res, *best));
-    j["start"] = candidate_json(res, *start);
-    j["best_vs_start_pct"] = jnum(vs_start_pct);
-    j["best_vs_start_difference_se"] = jnum(vs_start_se);
+  if (cmp.start && best) {
+    j["start"] = candidate_json(res, *cmp.start);
+    j["best_vs_start_pct"] = jnum(cmp.pct);
+    j["best_vs_start_difference_se"] = jnum(cmp.se);
   }
   j["noise"] = {{"sigma", res.sigma}, {"ftol_abs", res.ftol_abs}, {"k_sigma", s.noise.k_sigma},
                 {"replicates", s.noise.replicates}};
@@ -303,7 +302,6 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                       {"nlopt_calls", res.nlopt_calls},
                       {"points", res.points_evaluated}};
   // Honest reports: every bound or design rule active at the best point.
-  const auto active = (best && s.command == "optimize") ? active_constraints(s, best->x) : std::vector<ActiveConstraint>{};
   j["active_bounds"] = nlohmann::json::array();
   j["active_bounds_detail"] = nlohmann::json::array();
   for (const auto& a : active) {
@@ -318,9 +316,12 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   j["seed"] = s.seed;
   j["warnings"] = res.warnings;
   j["metadata"] = run_metadata();
-  write_file_atomic(dir / "summary.json", j.dump(2) + "\n");
+  return j;
+}
 
-  // report.md
+std::string report_md(const Study& s, const RunResult& res, const RunOptions& opt, const CandidateResult* best,
+                      const StartComparison& cmp, const std::vector<ActiveConstraint>& active,
+                      const std::string& population_md) {
   std::ostringstream md;
   md << "# " << s.name << " — " << s.command << "\n\n";
   md << "Objective `" << s.objective << "`, " << (s.command == "sweep" ? "grid " + s.sweep.mode : res.algorithm_used)
@@ -336,12 +337,12 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
                       "(constraint ≥ {:.4f}).\n\n",
                       best->mean, std_text(*best, res), best->n_ok, reduction_pct(res, best->mean), best->throughput_ratio,
                       1.0 - s.throughput_tol);
-    if (start && start != best)
+    if (cmp.start && cmp.start != best)
       md << fmt::format("Against the start design (order {}, objective {:.6g}): the best is {:.2f} % lower; the "
                         "difference {:.3g} is {:.1f} standard errors ({:.3g}).\n\n",
-                        start->order, start->mean, vs_start_pct, start->mean - best->mean,
-                        (start->mean - best->mean) / vs_start_se, vs_start_se);
-    else if (start)
+                        cmp.start->order, cmp.start->mean, cmp.pct, cmp.start->mean - best->mean,
+                        (cmp.start->mean - best->mean) / cmp.se, cmp.se);
+    else if (cmp.start)
       md << "The start design is the best design found.\n\n";
     if (res.indistinguishable.size() > 1)
       md << res.indistinguishable.size() - 1 << " other candidate(s) are within " << s.noise.k_sigma
@@ -379,7 +380,33 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
     md << "\n## Warnings\n\n";
     for (const auto& w : res.warnings) md << "- " << w << "\n";
   }
-  write_file_atomic(dir / "report.md", md.str());
+  return md.str();
+}
+
+}  // namespace
+
+void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
+  const fs::path dir = opt.out_dir;
+  write_file_atomic(dir / "history.csv", history_csv(s, h));
+  write_file_atomic(dir / "candidates.csv", candidates_csv(s, res));
+  if (opt.plots) write_plots(s, res, dir);
+  const std::string population_md = write_population_outputs(s, res, ev, dir, opt.plots);
+  const CandidateResult* best = res.best >= 0 ? &res.candidates[static_cast<std::size_t>(res.best)] : nullptr;
+  write_best_toml(s, res, best, dir);
+  if (best) {
+    if (auto exporter = ev.design_export()) {
+      try {
+        exporter(Candidate{best->x}, dir / "best.stl");
+      } catch (const std::exception& e) {
+        res.warnings.push_back(std::string("best.stl not written: ") + e.what());
+      }
+    }
+  }
+  const StartComparison cmp = compare_with_start(s, res, best);
+  // Honest reports: every bound or design rule active at the best point.
+  const auto active = (best && s.command == "optimize") ? active_constraints(s, best->x) : std::vector<ActiveConstraint>{};
+  write_file_atomic(dir / "summary.json", summary_json(s, res, h, best, cmp, active).dump(2) + "\n");
+  write_file_atomic(dir / "report.md", report_md(s, res, opt, best, cmp, active, population_md));
 }
 
 }  // namespace bionicwear::opt
