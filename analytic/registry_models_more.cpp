@@ -119,6 +119,10 @@ void add_sliding(std::vector<Model>& all) {
                                          in.at("l_s"));
         return Outputs{{"N_p", b.particle_count}, {"F_n_per_particle_n", b.force_per_particle_n}, {"volume_m3", b.volume_m3}};
       }));
+}
+
+// Rolling, brittle sliding and the chute-flow factors (Eqs. 2.7-2.18).
+void add_sliding_factors(std::vector<Model>& all) {
   all.push_back(make(
       "rolling-wear", "2.7-2.11",
       "Rolling (three-body) wear: N_c = (eps_C/eps_P)^upsilon (2.8), kappa2 = phi3 z1 N_i/(3 pi N_c d_p) (2.9), "
@@ -282,6 +286,10 @@ void add_erosion(std::vector<Model>& all) {
         return Outputs{{"beta0_deg", rad2deg(r.beta0_rad)}, {"cutting_m3", r.cutting},
                        {"deformation_m3", r.deformation}, {"total_m3", r.total}};
       }));
+}
+
+// Combined, fatigue and brittle erosion and the erosion factors (Eqs. 2.31-2.35, 2.53-2.54).
+void add_erosion_combined(std::vector<Model>& all) {
   all.push_back(make(
       "oflynn", "2.31", "O'Flynn combined erosion W = m v^2/(eta1 eps_d) (kappa_c cos^4 b + kappa_d sin^2 b).",
       concat(impact_params(),
@@ -494,7 +502,9 @@ void add_contact_and_thermal(std::vector<Model>& all) {
 
 void append_more_models(std::vector<Model>& all) {
   add_sliding(all);
+  add_sliding_factors(all);
   add_erosion(all);
+  add_erosion_combined(all);
   add_impact_chute(all);
   add_contact_and_thermal(all);
 }
