@@ -1,0 +1,236 @@
+#include "dem/core/contact_forces.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/contact/registry.hpp"
+#include "dem/core/integrator.hpp"
+#include "dem/core/threading.hpp"
+
+namespace bionicwear::dem {
+
+namespace {
+// The threads' shares weigh each block of particles by the last step's
+// touching pairs and wall contacts (a dense sliding layer costs several
+// times a stream in flight); blocks keep the weighing pass short.
+constexpr size_t kBlock = 64;
+}  // namespace
+
+void ContactForces::prepare(size_t n, size_t np, int nt) {
+  wear_.clear(nt);
+  if (nb_out_.size() < np) nb_out_.resize(np);
+  if (thread_out_.size() < static_cast<size_t>(nt)) {
+    thread_out_.resize(static_cast<size_t>(nt));
+    thread_out_k_.resize(static_cast<size_t>(nt));
+  }
+  out_base_.assign(static_cast<size_t>(nt) + 1, 0);
+  if (touch_n_.size() != n) touch_n_.resize(n, 0);
+  const size_t nblk = (n + kBlock - 1) / kBlock;
+  cost1_.resize(nblk + 1);
+  cost2_.resize(nblk + 1);
+}
+
+// Inside the parallel region (several threads): cost prefixes of the blocks
+// for the pair loop (cost1_) and the gather (cost2_), then this thread's
+// shares of both.
+ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceContext& c) {
+  const PairList& L = c.pairs;
+  const WallContacts& W = c.wc;
+  const size_t n = c.P.size();
+  const size_t nblk = (n + kBlock - 1) / kBlock;
+#pragma omp for schedule(static)
+  for (size_t b = 0; b < nblk; ++b) {
+    const size_t s = b * kBlock, e = std::min(n, s + kBlock);
+    double touch = 0, walls = 0;
+    for (size_t i = s; i < e; ++i) {
+      touch += touch_n_[i];
+      walls += W.ns[i];
+    }
+    const double nb = L.nb_start[e] - L.nb_start[s];
+    cost1_[b + 1] = 2.0 * static_cast<double>(e - s) + nb + 8 * touch;
+    cost2_[b + 1] = 4.0 * static_cast<double>(e - s) + nb + (L.rev_start[e] - L.rev_start[s]) +
+                    3.0 * (W.wc_start[e] - W.wc_start[s]) + 2 * touch + 20 * walls;
+  }
+#pragma omp single
+  {
+    cost1_[0] = cost2_[0] = 0;
+    for (size_t b = 0; b < nblk; ++b) {
+      cost1_[b + 1] += cost1_[b];
+      cost2_[b + 1] += cost2_[b];
+    }
+  }
+  const auto r1 = thread_range(nblk, tid, nth, [&](size_t b) { return cost1_[b]; });
+  const auto r2 = thread_range(nblk, tid, nth, [&](size_t b) { return cost2_[b]; });
+  return {std::min(n, r1.first * kBlock), std::min(n, r1.second * kBlock), std::min(n, r2.first * kBlock),
+          std::min(n, r2.second * kBlock)};
+}
+
+// The contact law on the entries of particles [lo1, hi1): separated pairs
+// lose their history, touching ones get a slot in my_out (and, with
+// several threads, their entry in my_k).  Returns the touching pairs.
+int64_t ContactForces::pair_forces(const Share& sh, bool several, const ForceContext& c,
+                                   std::vector<PairOut>& my_out, std::vector<uint32_t>& my_k) {
+  Particles& P = c.P;
+  PairList& L = c.pairs;
+  const Periodic per(c.prm);
+  const double dt = c.prm.dt;
+  const ContactModel& model = c.prm.model;
+  const double ovl = c.prm.max_overlap_fraction;
+  int64_t my_contacts = 0;
+  for (size_t i = sh.lo1; i < sh.hi1; ++i) {
+    const Vec3 xi = P.x[i];
+    const double ri = P.r[i];
+    uint32_t touching = 0;
+    for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
+      const uint32_t j = L.nb_j[k];
+      const Vec3 d = per.min_image(xi - P.x[j]);
+      const double rs = ri + P.r[j];
+      const double d2 = norm2(d);
+      if (d2 >= rs * rs) {
+        if (L.nb_touch[k]) {
+          L.nb_touch[k] = 0;
+          L.nb_xi[k] = Vec3{};
+        }
+        continue;
+      }
+      ++touching;
+      L.nb_touch[k] = 1;
+      const double dist = std::sqrt(d2);
+      const Vec3 nrm = d / dist;
+      const double delta = rs - dist;
+      if (delta > ovl * std::min(ri, P.r[j])) P.blowup[i] = kBlowupOverlap;
+      const double ai = ri - 0.5 * delta, aj = P.r[j] - 0.5 * delta;
+      ContactGeometry geo;
+      geo.n = nrm;
+      geo.overlap = delta;
+      geo.r_eff = ri * P.r[j] / rs;
+      geo.m_eff = P.m[i] * P.m[j] / (P.m[i] + P.m[j]);
+      const double Ii = 0.4 * P.m[i] * ri * ri, Ij = 0.4 * P.m[j] * P.r[j] * P.r[j];
+      geo.inertia_eff = Ii * Ij / (Ii + Ij);
+      geo.v_rel = (P.v[i] - cross(P.w[i], nrm) * ai) - (P.v[j] + cross(P.w[j], nrm) * aj);
+      geo.w_rel = P.w[i] - P.w[j];
+      const PairCoeffs& pc = c.mats.coeffs(P.mat[i], P.mat[j]);
+      const ContactForce cf = evaluate_contact(model, geo, pc, L.nb_xi[k], dt);
+      // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
+      const Vec3 nxf = cross(nrm, cf.force);
+      nb_out_[k] = static_cast<uint32_t>(my_out.size());
+      my_out.push_back({cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque});
+      if (several) my_k.push_back(k);
+    }
+    touch_n_[i] = static_cast<uint16_t>(std::min<uint32_t>(touching, 0xffff));
+    my_contacts += touching;
+  }
+  return my_contacts;
+}
+
+// Several threads: their slots packed into one array, in thread order, and
+// the entries' slot numbers offset to match.  Ends with a barrier.
+void ContactForces::pack_slots(int tid, int nt, const std::vector<PairOut>& my_out,
+                               const std::vector<uint32_t>& my_k) {
+#pragma omp barrier
+#pragma omp single
+  {
+    for (int t = 0; t < nt; ++t) out_base_[t + 1] = out_base_[t] + thread_out_[static_cast<size_t>(t)].size();
+    out_.resize(out_base_[static_cast<size_t>(nt)]);
+  }
+  const size_t base = out_base_[static_cast<size_t>(tid)];
+  std::copy(my_out.begin(), my_out.end(), out_.begin() + static_cast<std::ptrdiff_t>(base));
+  for (uint32_t k : my_k) nb_out_[k] += static_cast<uint32_t>(base);
+#pragma omp barrier
+}
+
+// Each particle of [lo2, hi2): gravity and body force, own pairs, reverse
+// pairs, wall contacts; the force and torque stored, with `kick` the second
+// half kick and the speed bound.  Returns nonzero when a particle is flagged.
+int ContactForces::gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c,
+                          std::vector<WearRecord>& rec, int64_t& my_walls) {
+  Particles& P = c.P;
+  const PairList& L = c.pairs;
+  WallContacts& W = c.wc;
+  const Vec3 g = c.prm.gravity;
+  const double hdt = 0.5 * c.prm.dt;
+  const double vmax2 = c.prm.max_speed * c.prm.max_speed;
+  int my_bad = 0;
+  for (size_t i = sh.lo2; i < sh.hi2; ++i) {
+    Vec3 F = g * P.m[i] + P.bf[i];
+    Vec3 T;
+    for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
+      if (!L.nb_touch[k]) continue;
+      const PairOut& o = outp[nb_out_[k]];
+      F += o.f;
+      T += o.ti;
+    }
+    for (uint32_t q = L.rev_start[i]; q < L.rev_start[i + 1]; ++q) {
+      const uint32_t k = L.rev_k[q];
+      if (!L.nb_touch[k]) continue;
+      const PairOut& o = outp[nb_out_[k]];
+      F -= o.f;
+      T += o.tj;
+    }
+    if (W.wc_start[i] != W.wc_start[i + 1]) W.resolve(i, P, c.walls, c.mats, c.prm, rec, my_walls, F, T);
+    else W.ns[i] = 0;
+    P.f[i] = F;
+    P.t[i] = P.inv_i[i] > 0 ? T : Vec3{};
+    if (kick) {
+      // second half kick of velocity Verlet, fused into the gather
+      const Vec3 v = half_kick(P, i, F, T, hdt);
+      const double v2 = norm2(v);
+      if (!(v2 <= vmax2)) {
+        P.blowup[i] = std::isfinite(v2) && finite(F) ? kBlowupSpeed : kBlowupNonFinite;
+        my_bad = 1;
+      } else if (P.blowup[i]) {
+        my_bad = 1;
+      }
+    } else if (P.blowup[i]) {
+      my_bad = 1;
+    }
+  }
+  return my_bad;
+}
+
+int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals) {
+  const size_t n = c.P.size();
+  int bad = 0;
+  int64_t pair_contacts = 0, wall_contacts = 0;
+  const int nt = omp_get_max_threads();
+  prepare(n, c.pairs.nb_j.size(), nt);
+#pragma omp parallel if (n >= c.prm.parallel_min)
+  {
+    const int tid = thread_id();
+    const int nth = omp_get_num_threads();
+    const bool several = nth > 1;
+    std::vector<PairOut>& my_out = thread_out_[static_cast<size_t>(tid)];
+    std::vector<uint32_t>& my_k = thread_out_k_[static_cast<size_t>(tid)];
+    my_out.clear();
+    my_k.clear();
+    const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n, 0, n};
+    const int64_t my_contacts = pair_forces(sh, several, c, my_out, my_k);
+#pragma omp atomic
+    pair_contacts += my_contacts;
+    if (several) pack_slots(tid, nt, my_out, my_k);
+    const PairOut* outp = several ? out_.data() : my_out.data();
+    int64_t my_walls = 0;
+    const int my_bad = gather(sh, kick, outp, c, wear_.thread_rec[static_cast<size_t>(tid)], my_walls);
+#pragma omp atomic
+    wall_contacts += my_walls;
+    if (my_bad) {
+#pragma omp atomic write
+      bad = 1;
+    }
+  }
+  // Book wear in particle order (thread chunks are contiguous and ordered).
+  totals = StepTotals{};
+  totals.pair_contacts = pair_contacts;
+  totals.wall_contacts = wall_contacts;
+  wear_.book(nt, c.walls, totals);
+  return bad;
+}
+
+size_t ContactForces::memory_bytes() const {
+  auto b = [](const auto& q) { return q.capacity() * sizeof(q[0]); };
+  return b(touch_n_) + b(nb_out_) + b(out_);
+}
+
+}  // namespace bionicwear::dem
