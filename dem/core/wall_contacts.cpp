@@ -340,7 +340,8 @@ void accepted_forces(size_t i, const Candidate* cand, const int* acc, int na, in
   }
 }
 
-/// Wear records of the accepted contacts.  An edge or vertex contact is
+/// Wear records of the accepted contacts (the quantities the model's wear
+/// part books; the others 0).  An edge or vertex contact is
 /// shared among the triangles meeting at its point.  Wear and impulses are
 /// booked with force and velocity at the same time level (the end of the
 /// step): v(t+dt) = v(t+dt/2) + F/m dt/2 with the particle's final force F,
@@ -352,6 +353,7 @@ void record_wear(size_t i, const Candidate* cand, int nc, const Pending* pend, i
   const int pa = prm.periodic_axis;
   const double period = prm.periodic_hi - prm.periodic_lo;
   const double dt = prm.dt;
+  const bool archard = prm.model.books_archard(), impact = prm.model.books_impact_energy();
   Vec3 dv = F * (P.inv_m[i] * 0.5 * dt);
   const uint8_t fl = P.flags[i];
   if (fl & kLockX) dv.x = 0;
@@ -392,9 +394,9 @@ void record_wear(size_t i, const Candidate* cand, int nc, const Pending* pend, i
     WearRecord R;
     R.wall = A.wall;
     R.share = static_cast<float>(share);
-    R.archard = ArchardWear::volume(alpha, fnp, vt_abs, dt) * share;
-    R.ec = ImpactEnergyWear::cutting(Pd.ft, vt, dt) * share;
-    R.ed = ImpactEnergyWear::deformation(Pd.fn, vn, dt) * share;
+    R.archard = archard ? ArchardWear::volume(alpha, fnp, vt_abs, dt) * share : 0.0;
+    R.ec = impact ? ImpactEnergyWear::cutting(Pd.ft, vt, dt) * share : 0.0;
+    R.ed = impact ? ImpactEnergyWear::deformation(Pd.fn, vn, dt) * share : 0.0;
     R.in = Pd.fn * dt * share;
     R.it = ftm * dt * share;
     R.count = Pd.is_new ? share : 0.0;

@@ -262,10 +262,14 @@ Scenario load_scenario(const std::filesystem::path& file) {
   // --- contact model ---
   if (R.has("contact")) {
     const Tbl C = R.sub("contact");
-    C.allow({"normal", "damping", "tangential", "rolling", "clamp_attraction"});
-    sc.params.model = ContactModel::from_names(C.str("normal", "hertz"), C.str("damping", "hertz_restitution"),
-                                               C.str("tangential", "mindlin_no_slip"),
-                                               C.str("rolling", "constant_directional"), "contact");
+    C.allow({"normal", "damping", "tangential", "rolling", "wear", "clamp_attraction"});
+    const ContactModel defaults;
+    ContactModel::SlotNames names;
+    for (int k = 0; k < kContactSlots; ++k) {
+      const auto s = static_cast<ContactSlot>(k);
+      names[static_cast<size_t>(k)] = C.str(slot_name(s), defaults.info(s).name);
+    }
+    sc.params.model = ContactModel::from_slots(names, "contact");
     sc.params.model.clamp_attraction = C.boolean("clamp_attraction", false);
   }
   J["contact"] = sc.params.model.describe();
