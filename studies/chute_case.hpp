@@ -37,110 +37,10 @@
 
 #include "design/design.hpp"
 #include "mesher/wall_mesh.hpp"
-
-namespace bionicwear::opt {
-class KeyChecker;
-}
+#include "studies/fidelity.hpp"
+#include "studies/operating.hpp"
 
 namespace bionicwear::studies {
-
-enum class Scenario { s3_loading, s4_impact };
-enum class Fidelity { full, slice, fast };
-/// Where the factory box sits and how its particles start.
-enum class Inlet {
-  /// Upstream of first contact on the ballistic path that reaches it with
-  /// the inlet velocity (the thesis's factory; the stream meets the bottom
-  /// at the angle between the two).
-  ballistic,
-  /// On the bottom, ending at first contact: the particles start along the
-  /// bottom's tangent at the inlet speed |v| — Roberts' entry condition (v0
-  /// at theta0, no impact), which no falling stream can meet on a concave
-  /// arc (docs/studies.md "Roberts' entry").
-  on_bottom,
-};
-std::string to_string(Scenario s);
-std::string to_string(Fidelity f);
-std::string to_string(Inlet i);
-Scenario scenario_from_string(const std::string& key, const std::string& v);
-Fidelity fidelity_from_string(const std::string& key, const std::string& v);
-Inlet inlet_from_string(const std::string& key, const std::string& v);
-
-/// Operating point and materials (thesis Tables 6.8, 7.1; SPEC §3).
-struct OperatingPoint {
-  Scenario scenario = Scenario::s3_loading;
-  double feed_kg_s = 27.78;                 ///< whole chute (100 t/h)
-  double inlet_vx_m_s = 0.2;                ///< along +x (flow)
-  double inlet_vz_m_s = -5.33;              ///< vertical (S4: -1.72)
-  double first_contact_deg = 28.36;         ///< S3: tangent angle from vertical; S4: hood tangent below horizontal
-  double factory_height_m = 0.1;            ///< factory box extent along the stream
-  double factory_depth_m = 0.04;            ///< factory box extent across the stream (in the x-z plane)
-  Inlet inlet = Inlet::ballistic;           ///< where the box sits (on_bottom: along the bottom, depth off it)
-  // particles (iron ore, Sishen)
-  std::vector<double> radii_m{0.0015, 0.0025, 0.004};
-  std::vector<double> mass_fractions{0.25, 0.35, 0.40};
-  double ore_density = 4865, ore_shear_pa = 65e9, ore_poisson = 0.24;
-  // wall (mild steel)
-  double steel_density = 7932, steel_shear_pa = 78e9, steel_poisson = 0.30;
-  double alpha_m2_n = 3.0e-13;              ///< sliding-wear coefficient
-  double eps_c_j_kg = 1.3e7, eps_d_j_kg = 2.8e7;
-  // contact pairs
-  double e_pp = 0.45, mu_pp = 0.41, mur_pp = 0.22;
-  double e_pw = 0.40, mu_pw = 0.46, mur_pw = 0.30;
-};
-OperatingPoint s3_operating_point();
-OperatingPoint s4_operating_point();
-
-/// Fidelity-dependent run settings.
-struct FidelitySettings {
-  Fidelity level = Fidelity::fast;
-  double slice_width_m = 0;       ///< 0 = full chute with sides; > 0 periodic strip (whole texture periods)
-  /// Simulated time; with `steady_auto` the cap (the run stops at the
-  /// window's end, and a flow not steady by sim_time_s - window_length_s
-  /// is measured there and flagged `steady = false`).
-  double sim_time_s = 4.0;
-  /// Fixed window for wear and throughput (used when steady_auto is off).
-  double window_begin_s = 1.6, window_end_s = 2.4;
-  /// Steady-state detection (docs/studies.md, "Steady state"): every
-  /// 0.05 s the run compares, over the last `steady_span_s`, the outlet
-  /// mass flow with the feed and the hold-up (mass in the system) with its
-  /// value a span earlier; the window of `window_length_s` starts at the
-  /// first check where outlet >= (1 - tol) feed and |change| <= tol hold-up.
-  bool steady_auto = true;
-  double window_length_s = 0.4;
-  double steady_span_s = 0.1;
-  double steady_tol = 0.04;
-  double stiffness_scale = 1.0;   ///< shear moduli multiplied by this (fast: 0.01)
-  double dt_s = 0;                ///< 0 = thesis step (S3 1.5e-6, S4 1e-6) x stiffness_scale^(-2/5)
-  double max_edge_m = 0;          ///< 0 = the design's
-  double chord_error_m = 0;       ///< bump facet deviation; 0 = the design's (fast: 0.05 mm)
-  double series_every_s = 0.01;   ///< time-series cadence
-  double skin_m = 0;              ///< Verlet skin; 0 = 0.3 x the largest radius
-  double wall_skin_m = 0;         ///< wall-candidate skin; 0 = 1 x the Verlet skin
-  bool thesis_like_coarse = false;  ///< bumps as coarse as the thesis's meshes (mesher option; docs/geometry.md)
-};
-/// A study's or an optimisation's fidelity keys over the defaults of a
-/// level.  The slice width depends on the design's texture period, so
-/// `for_design` resolves it per design unless the keys set it.
-struct FidelitySpec {
-  Scenario scenario = Scenario::s3_loading;
-  Fidelity level = Fidelity::fast;
-  FidelitySettings keys;        ///< default_fidelity(scenario, level, 0) with the keys read over it
-  bool slice_set = false;
-  FidelitySettings for_design(double period_m) const;
-};
-/// Reads the fidelity keys of one TOML table (sim_time_s, window_s,
-/// steady, window_length_s, steady_span_s, steady_tol, stiffness_scale,
-/// slice_width_mm, dt_s, max_edge_mm, chord_error_mm, series_every_s,
-/// skin_mm, wall_skin_mm; docs/studies.md) over the level's defaults.  Giving window_s
-/// without steady = "auto" fixes the window.  Range errors name the key.
-FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level);
-/// Every field, for provenance and cache keys.
-nlohmann::json fidelity_to_json(const FidelitySettings& f);
-
-/// Defaults for a scenario and level (see docs/studies.md for the table).
-/// `period_m` is the texture period across the width (d0 or f0) used to
-/// size slices (0 = smooth: a default period is used).
-FidelitySettings default_fidelity(Scenario s, Fidelity f, double period_m);
 
 struct ZoneTotals {
   std::string name;
@@ -264,11 +164,6 @@ using CaseProgress = std::function<void(double, double, std::size_t)>;
 /// Called before each reduced-step rerun with the failed run and the next step.
 using CaseRetryLog = std::function<void(const StepRetry&, double)>;
 
-/// The DEM step of a case: `f.dt_s`, or (0) the thesis step (S3 and every
-/// `fast` case 1.5 us, S4 slice/full 1 us) x stiffness_scale^(-2/5), the
-/// factor that keeps the steps per Hertz impact at reduced stiffness.
-double case_time_step(Scenario scenario, const FidelitySettings& f);
-
 /// Runs `run(f)`; if the DEM blows up (SimulationError: overlap above half a
 /// radius, speed above the limit), reruns with the step times `factor`, at
 /// most `max_retries` times, and rethrows the last error after that.  At
@@ -279,7 +174,7 @@ double case_time_step(Scenario scenario, const FidelitySettings& f);
 /// input (InputError) is never retried.
 constexpr int kStepRetries = 2;        ///< reduced-step reruns of a case that blew up
 constexpr double kStepRetryFactor = 0.7;  ///< step factor of each rerun
-ChuteCaseResult run_with_step_retries(Scenario scenario, const FidelitySettings& f,
+ChuteCaseResult run_with_step_retries(ChuteScenario scenario, const FidelitySettings& f,
                                       const std::function<ChuteCaseResult(const FidelitySettings&)>& run,
                                       int max_retries = kStepRetries, double factor = kStepRetryFactor,
                                       const CaseRetryLog& on_retry = {});

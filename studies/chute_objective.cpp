@@ -1,5 +1,8 @@
 #include "studies/chute_objective.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -27,7 +30,7 @@ struct NamedPoint {
 
 /// [[objective.operating]]: each entry a name and the keys of a study
 /// file's [operating] table over the scenario's defaults; none: empty.
-std::vector<NamedPoint> read_operating_points(opt::KeyChecker& k, Scenario scenario) {
+std::vector<NamedPoint> read_operating_points(opt::KeyChecker& k, ChuteScenario scenario) {
   std::vector<NamedPoint> out;
   const toml::node* n = k.get("operating");
   if (!n) return out;
@@ -37,7 +40,7 @@ std::vector<NamedPoint> read_operating_points(opt::KeyChecker& k, Scenario scena
                     "must be a non-empty array of tables: [[objective.operating]] name = \"...\" and operating keys");
   for (std::size_t i = 0; i < a->size(); ++i) {
     opt::KeyChecker pk((*a)[i].as_table(), fmt::format("{}[{}]", k.path("operating"), i));
-    NamedPoint p{pk.string("name", ""), scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point()};
+    NamedPoint p{pk.string("name", ""), scenario == ChuteScenario::s3_loading ? s3_operating_point() : s4_operating_point()};
     require(!p.name.empty(), pk.path("name"), "(missing)", "every operating point needs a name");
     for (const auto& q : out)
       if (q.name == p.name)
@@ -359,6 +362,56 @@ void register_chute_objectives() {
   opt::register_objective({"chute:erosive",
                            "DEM impact wear of the S4 impact chute with a spike-ridge texture (e0-j0)",
                            [](const opt::ObjectiveConfig& c) { return std::make_unique<ChuteEvaluator>(false, c); }});
+}
+
+double holdup_growth(const ChuteCaseResult& r) {
+  const auto& s = r.series;
+  if (s.size() < 3) return 0.0;
+  const double t_end = s.back().t, t0 = s.front().t;
+  const double from = t_end - 0.25 * (t_end - t0);
+  std::size_t first = s.size();
+  while (first > 0 && s[first - 1].t >= from) --first;
+  first = std::min(first, s.size() - 3);  // at least three samples
+  const double n = static_cast<double>(s.size() - first);
+  double mt = 0, mp = 0;
+  for (std::size_t i = first; i < s.size(); ++i) {
+    mt += s[i].t;
+    mp += static_cast<double>(s[i].particles);
+  }
+  mt /= n;
+  mp /= n;
+  double stt = 0, stp = 0;
+  for (std::size_t i = first; i < s.size(); ++i) {
+    stt += (s[i].t - mt) * (s[i].t - mt);
+    stp += (s[i].t - mt) * (static_cast<double>(s[i].particles) - mp);
+  }
+  if (stt <= 0 || mp <= 0) return 0.0;
+  return stp / stt * (t_end - s[first].t) / mp;
+}
+
+BlockageCheck blockage_check(const ChuteCaseResult& r, double feed_kg_s, double tol) {
+  BlockageCheck b;
+  const double fraction = feed_kg_s > 0 ? r.outlet_rate_kg_s / feed_kg_s : 0.0;
+  b.g = (1.0 - tol) - fraction;
+  std::vector<std::string> why;
+  if (!std::isfinite(fraction) || b.g > 0)
+    why.push_back(fmt::format("outlet {:.4g} kg/s is {:.1f} % of the feed {:.4g} kg/s (below {:.1f} %)",
+                              r.outlet_rate_kg_s, 100.0 * fraction, feed_kg_s, 100.0 * (1.0 - tol)));
+  if (!std::isfinite(fraction)) b.g = 1.0;
+  if (!r.steady) {
+    const double growth = holdup_growth(r);
+    b.g = std::max(b.g, growth - tol);
+    if (growth > tol)
+      why.push_back(fmt::format("not steady by the end of the cap and the hold-up still grows ({:+.1f} % over the "
+                                "last quarter of the run, above {:.1f} %)",
+                                100.0 * growth, 100.0 * tol));
+  }
+  if (!why.empty()) b.reason = fmt::format("{}", fmt::join(why, "; "));
+  return b;
+}
+
+std::optional<std::string> blockage_reason(const ChuteCaseResult& r, double feed_kg_s, double tol) {
+  return blockage_check(r, feed_kg_s, tol).reason;
 }
 
 }  // namespace bionicwear::studies

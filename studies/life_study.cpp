@@ -207,7 +207,7 @@ EpochModel dem_epoch_model(const design::DesignParams& p, const OperatingPoint& 
   return [=](const mesher::WallMesh& wall, const std::vector<CaseParticle>* parts, int) {
     const WarmStart ws{&wall, parts, resettle_s};
     ChuteCaseResult r = run_chute_case(p, op, fid, seed, {}, {}, &ws);
-    const bool abrasive = op.scenario == Scenario::s3_loading;
+    const bool abrasive = op.scenario == ChuteScenario::s3_loading;
     const auto tex = static_cast<mesher::ZoneId>(design::Zone::texture);
     EpochWear ew;
     ew.window_s = r.window_s;

@@ -6,10 +6,49 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "analytic/impact_chute.hpp"
 #include "util/error.hpp"
 #include "optimize/evaluator.hpp"
 
 namespace bionicwear::studies {
+
+std::string to_string(Inlet i) { return i == Inlet::on_bottom ? "on_bottom" : "ballistic"; }
+Inlet inlet_from_string(const std::string& key, const std::string& v) {
+  if (v == "ballistic") return Inlet::ballistic;
+  if (v == "on_bottom") return Inlet::on_bottom;
+  throw bad_value(key, "'" + v + "'",
+                  "one of ballistic (the box upstream on the stream's flight path, the thesis's factory), "
+                  "on_bottom (the box on the bottom ending at first contact, particles along its tangent: "
+                  "Roberts' entry)");
+}
+OperatingPoint s3_operating_point() { return OperatingPoint{}; }
+
+OperatingPoint s4_operating_point() {
+  OperatingPoint op;
+  op.scenario = ChuteScenario::s4_impact;
+  // Direction: the thesis's factory velocity (4.92, 1.40) m/s read downwards,
+  // 15.88 deg below horizontal, which gives beta = 8.71 deg on the hood.
+  // Speed: the stream's speed at the hood, 6.28 m/s, from the head-pulley
+  // trajectory (Eq. 2.49-2.52, reconstructed in analytic::ImpactChuteInputs)
+  // that also gives the thesis's 37 N (Eq. 7.2).  |(4.92, 1.40)| = 5.12 m/s
+  // read as the speed at the hood gives 20 N in our DEM (EDEM: 30 N) and a
+  // stream with only 2 % speed margin to stay on the hood's underside; at
+  // 6.28 m/s our smooth hood gives the thesis's EDEM 30 / 14 N (docs/studies.md
+  // "S4 reading").
+  const double speed = analytic::impact_chute_trajectory(analytic::ImpactChuteInputs{}).impact_speed_m_s;
+  const double dir = std::hypot(4.92, 1.40);
+  op.inlet_vx_m_s = 4.92 * speed / dir;
+  op.inlet_vz_m_s = -1.40 * speed / dir;
+  // beta = 8.71 deg between the stream (15.88 deg below horizontal) and the
+  // hood tangent => tangent 24.59 deg below horizontal at impact.
+  op.first_contact_deg = std::atan2(1.40, 4.92) * 180.0 / M_PI + 8.71;
+  op.factory_height_m = 0.1;
+  // 45 mm across the stream: 100 t/h through the 0.1 m hood at 6.3 m/s is a
+  // 20 % solid stream (at 5.1 m/s and 30 mm, 37 %, random insertion could
+  // not place the feed: it delivered 80 %).
+  op.factory_depth_m = 0.045;
+  return op;
+}
 
 namespace {
 /// The particle size distribution: radii_mm and mass_fractions.
@@ -42,7 +81,7 @@ void read_sizes(opt::KeyChecker& k, OperatingPoint& op) {
 }
 }  // namespace
 
-void read_operating_point(opt::KeyChecker& k, Scenario scenario, OperatingPoint& op) {
+void read_operating_point(opt::KeyChecker& k, ChuteScenario scenario, OperatingPoint& op) {
   op.feed_kg_s = k.number("feed_kg_s", op.feed_kg_s);
   auto v = k.numbers("inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s});
   if (v.size() != 2) throw bad_value(k.path("inlet_velocity_m_s"), v.size(), "needs [horizontal, vertical] in m/s");
@@ -52,7 +91,7 @@ void read_operating_point(opt::KeyChecker& k, Scenario scenario, OperatingPoint&
   op.factory_height_m = k.number("factory_height_mm", op.factory_height_m * 1e3) * 1e-3;
   op.factory_depth_m = k.number("factory_depth_mm", op.factory_depth_m * 1e3) * 1e-3;
   op.inlet = inlet_from_string(k.path("inlet"), k.string("inlet", to_string(op.inlet)));
-  if (op.inlet == Inlet::on_bottom && scenario != Scenario::s3_loading)
+  if (op.inlet == Inlet::on_bottom && scenario != ChuteScenario::s3_loading)
     throw bad_value(k.path("inlet"), "'on_bottom'",
                     "is for S3 (Roberts' entry on the loading chute's arc); the S4 stream's impact is the case");
   read_sizes(k, op);
@@ -92,56 +131,6 @@ nlohmann::json operating_point_to_json(const OperatingPoint& op) {
           {"eps_d_J_kg", op.eps_d_j_kg},
           {"pp", {op.e_pp, op.mu_pp, op.mur_pp}},
           {"pw", {op.e_pw, op.mu_pw, op.mur_pw}}};
-}
-
-double holdup_growth(const ChuteCaseResult& r) {
-  const auto& s = r.series;
-  if (s.size() < 3) return 0.0;
-  const double t_end = s.back().t, t0 = s.front().t;
-  const double from = t_end - 0.25 * (t_end - t0);
-  std::size_t first = s.size();
-  while (first > 0 && s[first - 1].t >= from) --first;
-  first = std::min(first, s.size() - 3);  // at least three samples
-  const double n = static_cast<double>(s.size() - first);
-  double mt = 0, mp = 0;
-  for (std::size_t i = first; i < s.size(); ++i) {
-    mt += s[i].t;
-    mp += static_cast<double>(s[i].particles);
-  }
-  mt /= n;
-  mp /= n;
-  double stt = 0, stp = 0;
-  for (std::size_t i = first; i < s.size(); ++i) {
-    stt += (s[i].t - mt) * (s[i].t - mt);
-    stp += (s[i].t - mt) * (static_cast<double>(s[i].particles) - mp);
-  }
-  if (stt <= 0 || mp <= 0) return 0.0;
-  return stp / stt * (t_end - s[first].t) / mp;
-}
-
-BlockageCheck blockage_check(const ChuteCaseResult& r, double feed_kg_s, double tol) {
-  BlockageCheck b;
-  const double fraction = feed_kg_s > 0 ? r.outlet_rate_kg_s / feed_kg_s : 0.0;
-  b.g = (1.0 - tol) - fraction;
-  std::vector<std::string> why;
-  if (!std::isfinite(fraction) || b.g > 0)
-    why.push_back(fmt::format("outlet {:.4g} kg/s is {:.1f} % of the feed {:.4g} kg/s (below {:.1f} %)",
-                              r.outlet_rate_kg_s, 100.0 * fraction, feed_kg_s, 100.0 * (1.0 - tol)));
-  if (!std::isfinite(fraction)) b.g = 1.0;
-  if (!r.steady) {
-    const double growth = holdup_growth(r);
-    b.g = std::max(b.g, growth - tol);
-    if (growth > tol)
-      why.push_back(fmt::format("not steady by the end of the cap and the hold-up still grows ({:+.1f} % over the "
-                                "last quarter of the run, above {:.1f} %)",
-                                100.0 * growth, 100.0 * tol));
-  }
-  if (!why.empty()) b.reason = fmt::format("{}", fmt::join(why, "; "));
-  return b;
-}
-
-std::optional<std::string> blockage_reason(const ChuteCaseResult& r, double feed_kg_s, double tol) {
-  return blockage_check(r, feed_kg_s, tol).reason;
 }
 
 }  // namespace bionicwear::studies

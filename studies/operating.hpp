@@ -1,15 +1,61 @@
 #pragma once
-// Operating points read from TOML (a chute study's [operating] table, an
-// optimisation's [[objective.operating]] entries) and the blockage rule of
-// a chute case (docs/optimize.md "Robust objectives").
-#include <optional>
+// The operating point of a chute case (the stream, the ore, the wall
+// steel, the contact pairs): the thesis's S3 and S4 points and the reader
+// of a chute study's [operating] table or an optimisation's
+// [[objective.operating]] entries.
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "studies/chute_case.hpp"
+#include "studies/fidelity.hpp"
+
+namespace bionicwear::opt {
+class KeyChecker;
+}
 
 namespace bionicwear::studies {
+
+/// Where the factory box sits and how its particles start.
+enum class Inlet {
+  /// Upstream of first contact on the ballistic path that reaches it with
+  /// the inlet velocity (the thesis's factory; the stream meets the bottom
+  /// at the angle between the two).
+  ballistic,
+  /// On the bottom, ending at first contact: the particles start along the
+  /// bottom's tangent at the inlet speed |v| — Roberts' entry condition (v0
+  /// at theta0, no impact), which no falling stream can meet on a concave
+  /// arc (docs/studies.md "Roberts' entry").
+  on_bottom,
+};
+std::string to_string(Inlet i);
+Inlet inlet_from_string(const std::string& key, const std::string& v);
+
+/// Operating point and materials (thesis Tables 6.8, 7.1; SPEC §3).
+struct OperatingPoint {
+  ChuteScenario scenario = ChuteScenario::s3_loading;
+  double feed_kg_s = 27.78;                 ///< whole chute (100 t/h)
+  double inlet_vx_m_s = 0.2;                ///< along +x (flow)
+  double inlet_vz_m_s = -5.33;              ///< vertical (S4: -1.72)
+  double first_contact_deg = 28.36;         ///< S3: tangent angle from vertical; S4: hood tangent below horizontal
+  double factory_height_m = 0.1;            ///< factory box extent along the stream
+  double factory_depth_m = 0.04;            ///< factory box extent across the stream (in the x-z plane)
+  Inlet inlet = Inlet::ballistic;           ///< where the box sits (on_bottom: along the bottom, depth off it)
+  // particles (iron ore, Sishen)
+  std::vector<double> radii_m{0.0015, 0.0025, 0.004};
+  std::vector<double> mass_fractions{0.25, 0.35, 0.40};
+  double ore_density = 4865, ore_shear_pa = 65e9, ore_poisson = 0.24;
+  // wall (mild steel)
+  double steel_density = 7932, steel_shear_pa = 78e9, steel_poisson = 0.30;
+  double alpha_m2_n = 3.0e-13;              ///< sliding-wear coefficient
+  double eps_c_j_kg = 1.3e7, eps_d_j_kg = 2.8e7;
+  // contact pairs
+  double e_pp = 0.45, mu_pp = 0.41, mur_pp = 0.22;
+  double e_pw = 0.40, mu_pw = 0.46, mur_pw = 0.30;
+};
+OperatingPoint s3_operating_point();
+OperatingPoint s4_operating_point();
+
 
 /// Reads the operating keys of one TOML table over `op` (feed_kg_s,
 /// inlet_velocity_m_s = [horizontal, vertical], first_contact_deg,
@@ -20,27 +66,8 @@ namespace bionicwear::studies {
 /// the key by the checker's prefix (operating.feed_kg_s,
 /// objective.operating[1].feed_kg_s).  Does not call k.finish(): a caller
 /// may read keys of its own from the same table.
-void read_operating_point(opt::KeyChecker& k, Scenario scenario, OperatingPoint& op);
+void read_operating_point(opt::KeyChecker& k, ChuteScenario scenario, OperatingPoint& op);
 /// Every field (provenance, cache keys).
 nlohmann::json operating_point_to_json(const OperatingPoint& op);
-
-/// The blockage rule's value g (> 0: blocked) and, when blocked, why.
-struct BlockageCheck {
-  double g = 0;
-  std::optional<std::string> reason;
-};
-/// A chute case is blocked when
-///  * its outlet carried less than (1 - tol) x `feed_kg_s` over the window
-///    (the outlet and the feed in the case's units: the slice's), or
-///  * it never became steady and its hold-up (particles in the chute) still
-///    grows over the last quarter of the series by more than tol of its mean
-///    (least-squares trend over that stretch).
-/// g = the larger of (1 - tol) - outlet / feed and, unsteady, growth - tol.
-BlockageCheck blockage_check(const ChuteCaseResult& r, double feed_kg_s, double tol);
-/// The reason a case is blocked, or nothing when it flows.
-std::optional<std::string> blockage_reason(const ChuteCaseResult& r, double feed_kg_s, double tol);
-/// Relative growth of the hold-up over the last quarter of the series (at
-/// least three samples; 0 with fewer): trend x span / mean particles.
-double holdup_growth(const ChuteCaseResult& r);
 
 }  // namespace bionicwear::studies

@@ -62,7 +62,7 @@ double texture_period(const design::DesignParams& d) {
 /// chute is the scenario's kind and it satisfies its design rules (the
 /// texture lays out), so a study never runs the smooth case for minutes
 /// and then fails on the bionic one.
-StudyDesign read_design(const fs::path& base, const std::string& rel, const std::string& key, Scenario scenario) {
+StudyDesign read_design(const fs::path& base, const std::string& rel, const std::string& key, ChuteScenario scenario) {
   StudyDesign d;
   d.path = fs::path(rel).is_absolute() ? fs::path(rel) : base / rel;
   if (!fs::exists(d.path)) throw bad_value(key, "'" + rel + "'", "design file not found (" + d.path.string() + ")");
@@ -70,7 +70,7 @@ StudyDesign read_design(const fs::path& base, const std::string& rel, const std:
   d.params = design::load_design_params(d.path);
   d.name = d.params.name.empty() ? d.path.stem().string() : d.params.name;
   const design::ChuteKind want =
-      scenario == Scenario::s3_loading ? design::ChuteKind::loading : design::ChuteKind::impact;
+      scenario == ChuteScenario::s3_loading ? design::ChuteKind::loading : design::ChuteKind::impact;
   if (d.params.chute.kind != want)
     throw bad_value(key, "'" + rel + "'",
                     fmt::format("its chute.kind is {}; scenario {} needs a {} chute", design::to_string(d.params.chute.kind),
@@ -146,13 +146,13 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   StudySpec s;
   KeyChecker st(root["study"].as_table(), "study");
   s.name = st.string("name", fs::path(source).stem().string());
-  s.scenario = scenario_from_string("study.scenario", st.string("scenario", "s3"));
+  s.scenario = chute_scenario_from_string("study.scenario", st.string("scenario", "s3"));
   const std::string kind = st.string("kind", "compare");
   if (kind == "compare") s.kind = StudyKind::compare;
   else if (kind == "sensitivity") s.kind = StudyKind::sensitivity;
   else if (kind == "validation") s.kind = StudyKind::validation;
   else throw bad_value("study.kind", "'" + kind + "'", "one of compare, sensitivity, validation");
-  s.op = s.scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point();
+  s.op = s.scenario == ChuteScenario::s3_loading ? s3_operating_point() : s4_operating_point();
   const std::string smooth = st.string("smooth", "");
   if (smooth.empty()) throw InputError("study.smooth: missing (the smooth reference design file)");
   s.smooth = read_design(base, smooth, "study.smooth", s.scenario);

@@ -32,7 +32,7 @@ struct StudyDesign {
 struct StudySpec {
   std::string name;
   StudyKind kind = StudyKind::compare;
-  Scenario scenario = Scenario::s3_loading;
+  ChuteScenario scenario = ChuteScenario::s3_loading;
   StudyDesign smooth;
   std::vector<StudyDesign> designs;      ///< bionic designs
   std::vector<std::uint64_t> seeds{1};

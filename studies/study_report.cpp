@@ -87,7 +87,7 @@ std::string one_factor_section(const fs::path& out, const std::string& study, Fi
 
 void write_plots(const StudySpec& s, const fs::path& out, const std::vector<CaseRun>& runs,
                  const std::vector<DesignSummary>& sums, std::vector<std::string>& warnings) {
-  const bool s3 = s.scenario == Scenario::s3_loading;
+  const bool s3 = s.scenario == ChuteScenario::s3_loading;
   // wear vs time and mass flow: the first seed of each design at the study level
   std::string wear_plot, flow_plot;
   int k = 0;
@@ -228,7 +228,7 @@ nlohmann::json results_table(const StudySpec& s, Fidelity level, const FidelityS
     c["throughput_ratio_se"] = jnum(thr.se);
     c["thesis_reduction_percent"] = th ? nlohmann::json(*th) : nlohmann::json(nullptr);
     if (!s.parameter.empty()) c["parameter_value_mm"] = sums[i].x;
-    if (s.scenario == Scenario::s4_impact && !s.lambdas.empty()) c["lambda_sweep"] = lambda_sweep(s, level, runs, sums[i].name);
+    if (s.scenario == ChuteScenario::s4_impact && !s.lambdas.empty()) c["lambda_sweep"] = lambda_sweep(s, level, runs, sums[i].name);
     cases.push_back(c);
     report += fmt::format("| {} | {} | {} | {} | {} | {:.3g} | {} |\n", sums[i].name,
                           pm(sums[i].wear.mean, sums[i].wear.se), pm(red.mean, red.se, "{:.1f}"),
@@ -458,7 +458,7 @@ void write_design_stls(const std::vector<const StudyDesign*>& designs, const fs:
 }
 
 std::string metric_description(const StudySpec& s) {
-  return s.scenario == Scenario::s3_loading
+  return s.scenario == ChuteScenario::s3_loading
              ? "Archard sliding wear volume over the steady window, scaled to the full chute width (m^3)"
              : "impact wear volume (E_c/eps_c + E_d/eps_d) / rho_steel over the steady window, "
                "scaled to the full chute width (m^3); the thesis's 'm^3' is this mass in kg";
@@ -468,14 +468,14 @@ std::string report_head(const StudySpec& s, const std::string& metric) {
   std::string report;
   report += fmt::format("# bionicwear study `{}`\n\n", s.name);
   report += fmt::format("Scenario **{}**, kind **{}**, seeds {}, bionicwear {}.\n\n",
-                        s.scenario == Scenario::s3_loading ? "S3 loading chute (abrasive)" : "S4 impact chute (erosive)",
+                        s.scenario == ChuteScenario::s3_loading ? "S3 loading chute (abrasive)" : "S4 impact chute (erosive)",
                         s.resolved["kind"].get<std::string>(), fmt::join(s.seeds, ", "), version_string());
   report += "Metric: " + metric + ".\n\n";
   {
     const std::string contact =
         fmt::format("first contact, where the {}'s tangent is {:.2f}° {}",
-                    s.scenario == Scenario::s3_loading ? "bottom" : "hood", s.op.first_contact_deg,
-                    s.scenario == Scenario::s3_loading ? "from vertical" : "below horizontal");
+                    s.scenario == ChuteScenario::s3_loading ? "bottom" : "hood", s.op.first_contact_deg,
+                    s.scenario == ChuteScenario::s3_loading ? "from vertical" : "below horizontal");
     if (s.op.inlet == Inlet::ballistic)
       report += fmt::format("Feed: {:g} kg/s (full width) from a factory box {:g} × {:g} mm upstream of {}, the stream "
                             "reaching it at ({:.3g}, {:.3g}) m/s.\n\n",
@@ -502,7 +502,7 @@ nlohmann::json level_results(const StudySpec& s, Fidelity level, const std::vect
   lj["smooth"] = sums[0].to_json(s);
   const nlohmann::json cases = results_table(s, level, fset, runs, sums, report);
   lj["cases"] = cases;
-  if (s.scenario == Scenario::s4_impact && !s.lambdas.empty() && !cases.empty()) report += lambda_table(s, cases);
+  if (s.scenario == ChuteScenario::s4_impact && !s.lambdas.empty() && !cases.empty()) report += lambda_table(s, cases);
   report += one_factor_section(out, s.name, level, designs, sums, lj, warnings);
   if (!cases.empty()) {
     lj["bionic"] = cases[0];
@@ -511,7 +511,7 @@ nlohmann::json level_results(const StudySpec& s, Fidelity level, const std::vect
   }
   report += flow_table(sums);
   report += zone_table(sums);
-  report += s.scenario == Scenario::s3_loading ? s3_zone2_section(s, sums, lj) : s4_force_section(s, sums, lj);
+  report += s.scenario == ChuteScenario::s3_loading ? s3_zone2_section(s, sums, lj) : s4_force_section(s, sums, lj);
   report += "\n";
   if (s.kind == StudyKind::sensitivity || s.kind == StudyKind::compare) write_plots(s, out, runs, sums, warnings);
   return lj;

@@ -35,7 +35,7 @@ std::string pm(double mean, double se, const char* f) {
 /// wear volume (mass / rho_steel), both over the window, scaled to the full
 /// chute width.
 double wear_volume(const StudySpec& s, const ChuteCaseResult& r, double lambda) {
-  if (s.scenario == Scenario::s3_loading) return r.archard_m3 * r.scale_to_full;
+  if (s.scenario == ChuteScenario::s3_loading) return r.archard_m3 * r.scale_to_full;
   double mass = r.impact_mass_kg;
   if (lambda > 0) mass = (r.cutting_j / (lambda * s.op.eps_d_j_kg) + r.deformation_j / s.op.eps_d_j_kg);
   return mass / s.op.steel_density * r.scale_to_full;
@@ -65,11 +65,11 @@ DesignSummary summarise(const StudySpec& s, const std::string& name, const std::
         ifn.push_back(z.normal_force_n * x.scale_to_full);
         ift.push_back(z.tangential_force_n * x.scale_to_full);
       }
-    if (forces_recorded && s.scenario == Scenario::s4_impact)
+    if (forces_recorded && s.scenario == ChuteScenario::s4_impact)
       for (const auto& z : x.zones)
         if (z.name == "curved") bfn.push_back(z.normal_force_n * x.scale_to_full);
     for (const auto& z : x.zones) {
-      const double v = s.scenario == Scenario::s3_loading ? z.archard_m3 : z.impact_mass_kg / s.op.steel_density;
+      const double v = s.scenario == ChuteScenario::s3_loading ? z.archard_m3 : z.impact_mass_kg / s.op.steel_density;
       zr[z.name].push_back(x.window_s > 0 ? v / x.window_s * x.scale_to_full : 0.0);
     }
   }

@@ -7,6 +7,7 @@
 #include "dem/contact/timestep.hpp"
 #include "util/params.hpp"
 #include "dem/core/system.hpp"
+#include "dem/engine/runner.hpp"
 #include "dem/walls/primitives.hpp"
 #include "analytic/contact_models.hpp"
 #include "util/error.hpp"
@@ -108,29 +109,24 @@ MaterialTable two_materials(const CaseParams& p, int* ore, int* steel) {
   t.finalize();
   return t;
 }
-double total(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s;
-}
 }  // namespace
 
 PinOnDiskResult run_pin_on_disk(const CaseParams& p) {
   check_case_steps(p, 3e-4 + p.duration_s, "pin-on-disk");
   int ore, steel;
-  MaterialTable mats = two_materials(p, &ore, &steel);
-  SimParams sp;
-  sp.gravity = {0, 0, -9.81};
-  sp.dt = p.dt_s;
-  sp.model.rolling = RollingPart::None;
+  SystemSetup setup;
+  setup.materials = two_materials(p, &ore, &steel);
+  setup.params.gravity = {0, 0, -9.81};
+  setup.params.dt = p.dt_s;
+  setup.params.model.rolling = RollingPart::None;
   const double r0 = 0.022;
   const double omega = p.velocity_m_s / r0;
-  System sys(mats, sp);
   const double half = 0.03;
   WallMotion mo;
   mo.axis = {0, 0, 1};
   mo.omega_rad_s = omega;
-  sys.add_wall(Wall("disk", make_plane({-half, -half, 0}, {2 * half, 0, 0}, {0, 2 * half, 0}, p.mesh_size_m), steel, mo));
+  setup.walls.push_back(
+      Wall("disk", make_plane({-half, -half, 0}, {2 * half, 0, 0}, {0, 2 * half, 0}, p.mesh_size_m), steel, mo));
   ParticleInit pi;
   pi.radius = p.radius_m;
   pi.material = ore;
@@ -138,26 +134,30 @@ PinOnDiskResult run_pin_on_disk(const CaseParams& p) {
   // Start at the static Hertz overlap for F + m g so the transient is short.
   const double m = p.density_kg_m3 * 4.0 / 3.0 * M_PI * std::pow(p.radius_m, 3);
   const double fn = p.force_n + m * 9.81;
-  const double estar = mats.coeffs(ore, steel).e_star;
+  const double estar = setup.materials.coeffs(ore, steel).e_star;
   const double d0 = std::pow(fn / (4.0 / 3.0 * estar * std::sqrt(p.radius_m)), 2.0 / 3.0);
   pi.position = {r0 * std::cos(0.1), r0 * std::sin(0.1), p.radius_m - d0};
   pi.body_force = {0, 0, -p.force_n};
-  sys.add_particle(pi);
+  setup.particles.push_back(pi);
+  Runner run(std::move(setup));
+  System& sys = run.system();
   PinOnDiskResult res;
   res.rayleigh_step_s = rayleigh_step(p.radius_m, p.density_kg_m3, p.shear_modulus_pa, p.poisson);
   // settle: 3e-4 s or 200 steps
   const int64_t settle = std::max<int64_t>(200, static_cast<int64_t>(3e-4 / p.dt_s));
   sys.run_steps(settle);
-  const double w0 = total(sys.walls()[0].wear.archard_m3);
+  const double w0 = sum_of(sys.walls()[0].wear.archard_m3);
   const int64_t steps = std::max<int64_t>(100, static_cast<int64_t>(p.duration_s / p.dt_s));
   double sf = 0, sf2 = 0;
-  for (int64_t s = 0; s < steps; ++s) {
-    sys.step();
-    const double f = sys.last_totals().fn;
+  LoopHooks hooks;
+  hooks.next_chunk = fixed_chunks(1, steps);
+  hooks.after_chunk = [&](Runner& r) {
+    const double f = r.system().last_totals().fn;
     sf += f;
     sf2 += f * f;
-  }
-  const double w1 = total(sys.walls()[0].wear.archard_m3);
+  };
+  run.run(hooks);
+  const double w1 = sum_of(sys.walls()[0].wear.archard_m3);
   const double T = static_cast<double>(steps) * p.dt_s;
   res.steps = static_cast<int>(settle + steps);
   res.normal_force_n = sf / static_cast<double>(steps);
@@ -178,18 +178,20 @@ struct ImpactRun {
 ImpactRun impact_run(const CaseParams& p, bool plate_box) {
   check_case_steps(p, 1e-3, plate_box ? "impact" : "hertz-rebound");
   int ore, steel;
-  MaterialTable mats = two_materials(p, &ore, &steel);
-  SimParams sp;
+  SystemSetup setup;
+  setup.materials = two_materials(p, &ore, &steel);
+  SimParams& sp = setup.params;
   sp.gravity = {0, 0, 0};
   sp.dt = p.dt_s;
   sp.model.rolling = RollingPart::None;
   if (!p.damping) sp.model.damping = DampingPart::None;
   if (!p.tangential) sp.model.tangential = TangentialPart::None;
-  System sys(mats, sp);
   if (plate_box)
-    sys.add_wall(Wall("plate", make_box({-0.0265, -0.024, -0.006}, {0.0265, 0.024, 0}, p.mesh_size_m, false), steel));
+    setup.walls.push_back(
+        Wall("plate", make_box({-0.0265, -0.024, -0.006}, {0.0265, 0.024, 0}, p.mesh_size_m, false), steel));
   else
-    sys.add_wall(Wall("plate", make_plane({-0.0265, -0.024, 0}, {0.053, 0, 0}, {0, 0.048, 0}, p.mesh_size_m), steel));
+    setup.walls.push_back(
+        Wall("plate", make_plane({-0.0265, -0.024, 0}, {0.053, 0, 0}, {0, 0.048, 0}, p.mesh_size_m), steel));
   const double b = p.angle_deg * M_PI / 180.0;
   const double gap = std::min(0.2 * p.radius_m, 2 * p.velocity_m_s * std::sin(b) * p.dt_s + 1e-7);
   ParticleInit pi;
@@ -199,15 +201,21 @@ ImpactRun impact_run(const CaseParams& p, bool plate_box) {
   const double tb = std::tan(b);
   pi.position = {0.0013 - (tb > 1e-12 ? gap / tb : 0.0), 0.0007, p.radius_m + gap};
   pi.velocity = {p.velocity_m_s * std::cos(b), 0, -p.velocity_m_s * std::sin(b)};
-  sys.add_particle(pi);
+  setup.particles.push_back(pi);
+  Runner run(std::move(setup));
+  System& sys = run.system();
   ImpactRun out;
   const double vn0 = p.velocity_m_s * std::sin(b);
   bool started = false;
   int64_t in_contact = 0;
   double sfn = 0, sft = 0;
-  const int64_t max_steps = static_cast<int64_t>(1e-3 / p.dt_s) + 1000;
-  for (int64_t s = 0; s < max_steps; ++s) {
-    sys.step();
+  bool ended = false;
+  // One step at a time until the particle has left the plate.
+  LoopHooks hooks;
+  hooks.next_chunk = [&, steps = fixed_chunks(1, static_cast<int64_t>(1e-3 / p.dt_s) + 1000)](const System& s) {
+    return ended ? int64_t{0} : steps(s);
+  };
+  hooks.after_chunk = [&](Runner&) {
     const bool touching = sys.last_totals().wall_contacts > 0;
     if (touching) {
       started = true;
@@ -216,14 +224,15 @@ ImpactRun impact_run(const CaseParams& p, bool plate_box) {
       sft += sys.last_totals().ft * p.dt_s;
       out.peak_overlap = std::max(out.peak_overlap, p.radius_m - sys.position(0).z);
     } else if (started) {
-      break;
+      ended = true;
     }
-  }
+  };
+  run.run(hooks);
   if (!started) throw SimulationError("impact case: the particle never touched the plate");
   ImpactResult& r = out.r;
   const Wall& W = sys.walls()[0];
-  r.cutting_energy_j = total(W.wear.cutting_j);
-  r.deformation_energy_j = total(W.wear.deformation_j);
+  r.cutting_energy_j = sum_of(W.wear.cutting_j);
+  r.deformation_energy_j = sum_of(W.wear.deformation_j);
   r.contact_time_s = static_cast<double>(in_contact) * p.dt_s;
   r.mean_normal_force_n = sfn / r.contact_time_s;
   r.mean_tangential_force_n = sft / r.contact_time_s;

@@ -132,7 +132,7 @@ std::uint64_t wear_hash(const studies::ChuteCaseResult& r) {
   return f.h;
 }
 
-studies::FidelitySettings short_case(studies::Scenario s, double period_m, double end_s) {
+studies::FidelitySettings short_case(studies::ChuteScenario s, double period_m, double end_s) {
   studies::FidelitySettings f = studies::default_fidelity(s, studies::Fidelity::fast, period_m);
   f.sim_time_s = end_s;
   f.window_begin_s = end_s / 2;
@@ -180,7 +180,7 @@ TEST(Golden, S3CasesColdAndWarm) {
     SCOPED_TRACE(file);
     const std::string tag = std::string(file) + ".";
     const design::DesignParams p = design::load_design_params(kStudies / "designs" / file);
-    const studies::FidelitySettings f = short_case(studies::Scenario::s3_loading, 0.030, 0.08);
+    const studies::FidelitySettings f = short_case(studies::ChuteScenario::s3_loading, 0.030, 0.08);
     const studies::ChuteCaseResult cold = studies::run_chute_case(p, op, f, 5);
     expect_bits(tag + "s3.cold.archard_m3", cold.archard_m3);
     expect_bits(tag + "s3.cold.max_depth_rate_m_s", cold.max_depth_rate_m_s);
@@ -204,7 +204,7 @@ TEST(Golden, S4Case) {
   const std::string tag;
   const studies::OperatingPoint op = studies::s4_operating_point();
   const design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
-  const studies::FidelitySettings f = short_case(studies::Scenario::s4_impact, 0.030, 0.06);
+  const studies::FidelitySettings f = short_case(studies::ChuteScenario::s4_impact, 0.030, 0.06);
   const studies::ChuteCaseResult r = studies::run_chute_case(p, op, f, 2);
   expect_bits(tag + "s4.impact_mass_kg", r.impact_mass_kg);
   expect_bits(tag + "s4.cutting_j", r.cutting_j);

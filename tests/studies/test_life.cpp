@@ -159,7 +159,7 @@ TEST(Life, ShippedStudiesParseAndBadInputIsRefused) {
   ASSERT_TRUE(s3.designs[2].texture_material.has_value());
   EXPECT_LT(s3.designs[2].texture_material->alpha_m2_n, s3.plate.alpha_m2_n);
   const LifeSpec s4 = load_life_study(src / "studies" / "s4_life.toml");
-  EXPECT_EQ(s4.study.scenario, Scenario::s4_impact);
+  EXPECT_EQ(s4.study.scenario, ChuteScenario::s4_impact);
   // The optimiser's life metrics.
   register_chute_objectives();
   const auto opt_study = opt::load_study(src / "studies" / "opt_abrasive_life.toml", "optimize");

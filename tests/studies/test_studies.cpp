@@ -36,7 +36,7 @@ std::string error_of(const std::string& text) {
 }
 /// S3 fast settings for a short run with a fixed window [begin, end] (end = run length).
 FidelitySettings short_s3(double begin, double end) {
-  FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  FidelitySettings f = default_fidelity(ChuteScenario::s3_loading, Fidelity::fast, 0.030);
   f.sim_time_s = end;
   f.window_begin_s = begin;
   f.window_end_s = end;
@@ -227,14 +227,14 @@ TEST(StudyFile, BadInputNamesKeyValueAndRule) {
 
 TEST(StudyFile, FidelityLadderSlicesHoldWholePeriods) {
   for (double d0 : {0.025, 0.030, 0.035, 0.040}) {
-    const FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, d0);
+    const FidelitySettings f = default_fidelity(ChuteScenario::s3_loading, Fidelity::fast, d0);
     const double k = f.slice_width_m / d0;
     EXPECT_NEAR(k, std::round(k), 1e-9) << d0;
     EXPECT_GE(f.slice_width_m, 0.030 - 1e-12);
     EXPECT_LT(f.stiffness_scale, 1.0);
   }
-  EXPECT_EQ(default_fidelity(Scenario::s4_impact, Fidelity::full, 0.007).slice_width_m, 0.0);
-  EXPECT_EQ(default_fidelity(Scenario::s4_impact, Fidelity::slice, 0.007).stiffness_scale, 1.0);
+  EXPECT_EQ(default_fidelity(ChuteScenario::s4_impact, Fidelity::full, 0.007).slice_width_m, 0.0);
+  EXPECT_EQ(default_fidelity(ChuteScenario::s4_impact, Fidelity::slice, 0.007).stiffness_scale, 1.0);
 }
 
 TEST(StudyFile, S4ReadingGivesTheThesisImpactAngle) {
@@ -329,7 +329,7 @@ TEST(ChuteCase, S4SmoothImpactZoneForceIsWithin25PercentOfImpulseMomentum) {
   // reaches the hood after ~16 ms and the impact zone carries its steady
   // load from ~50 ms on (the 0.15 s study window gives 29.6 / 13.9 N).
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
-  FidelitySettings f = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
+  FidelitySettings f = default_fidelity(ChuteScenario::s4_impact, Fidelity::fast, 0.007);
   f.slice_width_m = 0.021;  // three f0 periods; >= 2 (2 r_max + skin) for the minimum image
   f.sim_time_s = 0.10;
   f.window_begin_s = 0.05;
@@ -384,7 +384,7 @@ TEST(ChuteCase, BionicGroup2WearsLessThanSmoothBeyondTheSeedSpread) {
   const PairedWear s3 = paired_wear("loading_smooth.toml", "abrasive_g2.toml", s3_operating_point(), f3, true);
   EXPECT_TRUE(s3.each_seed_lower);
   EXPECT_GT(s3.smooth_mean - s3.bionic_mean, 2 * s3.spread) << s3.smooth_mean << " vs " << s3.bionic_mean;
-  FidelitySettings f4 = default_fidelity(Scenario::s4_impact, Fidelity::fast, 0.007);
+  FidelitySettings f4 = default_fidelity(ChuteScenario::s4_impact, Fidelity::fast, 0.007);
   f4.slice_width_m = 0.021;  // three f0 periods
   f4.sim_time_s = 0.085;
   f4.window_begin_s = 0.04;
@@ -432,7 +432,7 @@ TEST(ChuteCase, ThesisLikeCoarseMeshesTheBumpsCoarser) {
 
 TEST(ChuteCase, WrongChuteForScenarioIsAnError) {
   design::DesignParams p = design::load_design_params(kStudies / "designs" / "impact_smooth.toml");
-  EXPECT_THROW(run_chute_case(p, s3_operating_point(), default_fidelity(Scenario::s3_loading, Fidelity::fast, 0), 1),
+  EXPECT_THROW(run_chute_case(p, s3_operating_point(), default_fidelity(ChuteScenario::s3_loading, Fidelity::fast, 0), 1),
                InputError);
 }
 
@@ -616,9 +616,9 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
   // particle squeezed hard in a texture pocket can exceed its stability
   // limit (S3 b0 = 3, seed 1).  Such a case is rerun at 0.7x the step, at
   // most twice; other errors are not retried.
-  const FidelitySettings f = default_fidelity(Scenario::s3_loading, Fidelity::fast, 0.030);
+  const FidelitySettings f = default_fidelity(ChuteScenario::s3_loading, Fidelity::fast, 0.030);
   const double dt0 = 1.5e-6 * std::pow(0.01, -0.4);
-  EXPECT_DOUBLE_EQ(case_time_step(Scenario::s3_loading, f), dt0);
+  EXPECT_DOUBLE_EQ(case_time_step(ChuteScenario::s3_loading, f), dt0);
   std::vector<double> seen;
   auto blow_up_until = [&](int fails) {
     return [&seen, fails](const FidelitySettings& ff) {
@@ -629,7 +629,7 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
       return r;
     };
   };
-  const ChuteCaseResult r = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(2));
+  const ChuteCaseResult r = run_with_step_retries(ChuteScenario::s3_loading, f, blow_up_until(2));
   EXPECT_EQ(r.archard_m3, 1e-12);
   ASSERT_EQ(seen.size(), 3u);
   EXPECT_EQ(seen[0], 0.0);  // the first run at the default step
@@ -647,13 +647,13 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
   EXPECT_EQ(back.dt_s, r.dt_s);
   // A case that runs clean is not rerun.
   seen.clear();
-  const ChuteCaseResult clean = run_with_step_retries(Scenario::s3_loading, f, blow_up_until(0));
+  const ChuteCaseResult clean = run_with_step_retries(ChuteScenario::s3_loading, f, blow_up_until(0));
   EXPECT_EQ(seen.size(), 1u);
   EXPECT_TRUE(clean.step_retries.empty());
   EXPECT_DOUBLE_EQ(clean.dt_s, dt0);
   // Three blow-ups: the third error is rethrown.
   seen.clear();
-  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, blow_up_until(3)), SimulationError);
+  EXPECT_THROW(run_with_step_retries(ChuteScenario::s3_loading, f, blow_up_until(3)), SimulationError);
   EXPECT_EQ(seen.size(), 3u);
   // Bad input is not a blow-up: no rerun.
   seen.clear();
@@ -661,6 +661,6 @@ TEST(Study, ACaseThatBlowsUpIsRerunAtASmallerStep) {
     seen.push_back(ff.dt_s);
     throw InputError("fidelity.dt_s: bad");
   };
-  EXPECT_THROW(run_with_step_retries(Scenario::s3_loading, f, bad), InputError);
+  EXPECT_THROW(run_with_step_retries(ChuteScenario::s3_loading, f, bad), InputError);
   EXPECT_EQ(seen.size(), 1u);
 }
