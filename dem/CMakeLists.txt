@@ -4,6 +4,6 @@ file(GLOB_RECURSE BIONICWEAR_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURC
 add_library(bionicwear_dem STATIC ${BIONICWEAR_DEM_SOURCES})
 target_link_libraries(bionicwear_dem PUBLIC bionicwear_mesher bionicwear_analytic bionicwear_util OpenMP::OpenMP_CXX
                       PRIVATE bionicwear_warnings)
-# zlib: CRC-32 of simulate checkpoints (dem/scenario/run.cpp)
+# zlib: CRC-32 of simulate checkpoints (dem/engine/checkpoint.cpp)
 find_package(ZLIB REQUIRED)
 target_link_libraries(bionicwear_dem PRIVATE ZLIB::ZLIB)

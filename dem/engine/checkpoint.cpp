@@ -21,19 +21,29 @@ constexpr uint64_t kMaxCheckpointBytes = uint64_t(8) << 30;
 uint32_t crc32_of(const char* data, size_t n) {
   return static_cast<uint32_t>(crc32_z(crc32_z(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(data), n));
 }
-std::string checkpoint_bytes(const std::string& payload, uint64_t scenario) {
+std::string checkpoint_bytes(const std::string& payload, uint64_t input_hash) {
   std::string h(kCheckpointHeader, '\0');
   auto at = [&](size_t off, const auto& v) { std::memcpy(h.data() + off, &v, sizeof(v)); };
   std::memcpy(h.data(), kCheckpointMagic, 8);
   at(8, kCheckpointVersion);
-  at(16, scenario);
+  at(16, input_hash);
   at(24, static_cast<uint64_t>(payload.size()));
   at(32, crc32_of(payload.data(), payload.size()));
   at(36, crc32_of(h.data(), 36));
   return h + payload;
 }
 
-std::string read_checkpoint_impl(const std::filesystem::path& ck, uint64_t input_hash, const std::string& input_name) {
+}  // namespace
+
+void write_checkpoint_file(const std::filesystem::path& file, const std::string& payload, uint64_t input_hash) {
+  const std::string bytes = checkpoint_bytes(payload, input_hash);
+  AtomicFile f(file, true);
+  f.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  f.commit();
+}
+
+std::string read_checkpoint_file(const std::filesystem::path& ck, uint64_t input_hash,
+                                 const std::string& input_name) {
   const std::string key = "--restart";
   auto bad = [&](const std::string& why) {
     return bad_value(key, ck.string(), why + " (rule: a checkpoint is restarted only intact, by the scenario that "
@@ -83,20 +93,6 @@ std::string read_checkpoint_impl(const std::filesystem::path& ck, uint64_t input
                                 "that wrote it, or run from the start into a new folder)",
                                 hs, input_name, input_hash));
   return bytes.substr(kCheckpointHeader);
-}
-
-}  // namespace
-
-void write_checkpoint_file(const std::filesystem::path& file, const std::string& payload, uint64_t input_hash) {
-  const std::string bytes = checkpoint_bytes(payload, input_hash);
-  AtomicFile f(file, true);
-  f.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  f.commit();
-}
-
-std::string read_checkpoint_file(const std::filesystem::path& file, uint64_t input_hash,
-                                 const std::string& input_name) {
-  return read_checkpoint_impl(file, input_hash, input_name);
 }
 
 }  // namespace bionicwear::dem
