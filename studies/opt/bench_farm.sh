@@ -1,28 +1,49 @@
 #!/bin/bash
-# Farm benchmark (docs/optimize.md): 8 candidates x 0.5 s sleep, 1 rank vs
-# 2 ranks, 3 repetitions each.  Usage: bench_farm.sh [path/to/bionicwear]
+# Farm benchmark (docs/benchmarks.md, "MPI farm"): one study run on 1 rank
+# and on 2 ranks, REPS times each, alternating.  Prints per run the run wall,
+# the evaluations' summed wall and the coordinator's time, and the speed-up
+# of the candidates' batch (run wall less the smooth baselines, which run
+# before the first batch).
+# Usage: bench_farm.sh [path/to/bionicwear] [study.toml] [REPS]
+#   default study: bench_sleep_sweep.toml (8 candidates x 0.5 s sleep)
+#   the DEM:       bench_farm_dem.toml (one NSGA-II generation of 8 chute cases)
 set -euo pipefail
-BW=${1:-build/bionicwear}
-STUDY=$(dirname "$0")/bench_sleep_sweep.toml
+BW=$(realpath "${1:-build/bionicwear}")
+STUDY=$(realpath "${2:-$(dirname "$0")/bench_sleep_sweep.toml}")
+REPS=${3:-3}
+command -v python3 >/dev/null || { echo "bench_farm.sh: needs python3" >&2; exit 2; }
+CMD=optimize
+grep -q '^\[sweep\]' "$STUDY" && CMD=sweep
 TMP=$(mktemp -d)
-for rep in 1 2 3; do
+trap 'rm -rf "$TMP"' EXIT
+for rep in $(seq 1 "$REPS"); do
   for n in 1 2; do
     out=$TMP/r${rep}_n$n
     t0=$(date +%s.%N)
-    if [ $n -eq 1 ]; then
-      "$BW" sweep "$STUDY" -o "$out" --no-plots -q
+    if [ "$n" -eq 1 ]; then
+      "$BW" "$CMD" "$STUDY" -o "$out" --no-plots -q
     else
-      mpirun --allow-run-as-root --oversubscribe -n $n "$BW" sweep "$STUDY" -o "$out" --no-plots -q
+      mpirun --allow-run-as-root --oversubscribe -n "$n" "$BW" "$CMD" "$STUDY" -o "$out" --no-plots -q
     fi
     t1=$(date +%s.%N)
-    python3 - "$out/summary.json" "$n" "$t0" "$t1" <<'PY'
+    python3 - "$out" "$n" "$t0" "$t1" <<'PY'
 import json, sys
-s = json.load(open(sys.argv[1]))
-proc = float(sys.argv[4]) - float(sys.argv[3])
-print(f"ranks {sys.argv[2]}: run wall {s['wall_s']:.3f} s, process wall {proc:.3f} s, "
-      f"eval sum {s['eval_wall_s']:.3f} s, coordinator {s['coordinator_s']*1000:.1f} ms "
-      f"({100*s['coordinator_s']/s['eval_wall_s']:.2f} % of evaluation time)")
+out, n, t0, t1 = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+s = json.load(open(f"{out}/summary.json"))
+base = cand = 0.0
+ncand = 0
+for line in open(f"{out}/history.jsonl"):
+    r = json.loads(line)
+    w = r.get("eval", {}).get("wall_s", 0.0) or 0.0
+    if r.get("kind") == "baseline":
+        base += w
+    else:
+        cand += w
+        ncand += 1
+batch = s["wall_s"] - base
+print(f"ranks {n}: run wall {s['wall_s']:.2f} s (process {t1 - t0:.2f} s), baselines {base:.2f} s, "
+      f"{ncand} candidates: batch wall {batch:.2f} s, eval sum {cand:.2f} s, "
+      f"coordinator {s['coordinator_s'] * 1000:.1f} ms", flush=True)
 PY
   done
 done
-rm -rf "$TMP"
