@@ -50,6 +50,21 @@ std::vector<ParticleFactory::Near> ParticleFactory::nearby(const System& sys, do
     }
     if (in) near.push_back({p, sys.radius(i)});
   }
+  // In a periodic slice a particle near one face meets candidates near the
+  // other: its images one period away join the list.
+  const SimParams& sp = sys.params();
+  if (sp.periodic_axis >= 0) {
+    const int a = sp.periodic_axis;
+    const double period = sp.periodic_hi - sp.periodic_lo;
+    const size_t n = near.size();
+    for (size_t k = 0; k < n; ++k) {
+      Near q = near[k];
+      if (q.x[a] < sp.periodic_lo + margin) q.x[a] += period;
+      else if (q.x[a] > sp.periodic_hi - margin) q.x[a] -= period;
+      else continue;
+      near.push_back(q);
+    }
+  }
   return near;
 }
 
