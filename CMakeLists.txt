@@ -54,6 +54,7 @@ file(GLOB_RECURSE BIONICWEAR_MODEL_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/studies/chute_case.cpp ${PROJECT_SOURCE_DIR}/studies/chute_case.hpp
      ${PROJECT_SOURCE_DIR}/studies/chute_setup.cpp ${PROJECT_SOURCE_DIR}/studies/chute_setup.hpp
      ${PROJECT_SOURCE_DIR}/studies/fidelity.cpp ${PROJECT_SOURCE_DIR}/studies/fidelity.hpp
+     ${PROJECT_SOURCE_DIR}/studies/warm_start.cpp ${PROJECT_SOURCE_DIR}/studies/warm_start.hpp
      ${PROJECT_SOURCE_DIR}/studies/chute_objective.cpp ${PROJECT_SOURCE_DIR}/studies/chute_objective.hpp
      ${PROJECT_SOURCE_DIR}/studies/operating.cpp ${PROJECT_SOURCE_DIR}/studies/operating.hpp)
 list(FILTER BIONICWEAR_MODEL_SOURCES EXCLUDE REGEX "/util/(metadata|progress)\\.")

@@ -10,6 +10,7 @@
 #include "dem/core/system.hpp"
 #include "dem/engine/runner.hpp"
 #include "studies/chute_setup.hpp"
+#include "studies/warm_start.hpp"
 #include "util/error.hpp"
 
 namespace bionicwear::studies {
@@ -40,7 +41,7 @@ nlohmann::json ChuteCaseResult::to_json() const {
                  {"area_m2", zt.area_m2},
                  {"normal_force_N", zt.normal_force_n},
                  {"tangential_force_N", zt.tangential_force_n}});
-  return {{"zones", z},
+  nlohmann::json j = {{"zones", z},
           {"window_s", window_s},
           {"window_begin_s", window_begin_s},
           {"steady", steady},
@@ -72,7 +73,7 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"wall_s", wall_s},
           {"wall_time_s", wall_s},
           {"simulated_time_s", simulated_time_s},
-          {"warm_start", warm_start ? nlohmann::json("previous epoch's particle state") : nlohmann::json(nullptr)},
+          {"warm_start", warm_start ? nlohmann::json(warm_source) : nlohmann::json(nullptr)},
           {"particle_steps_per_s", wall_s > 0 ? particle_steps / wall_s : 0.0},
           {"rebuilds", rebuilds},
           {"wall_refreshes", wall_refreshes},
@@ -82,6 +83,8 @@ nlohmann::json ChuteCaseResult::to_json() const {
           {"seed", seed},
           {"dt_s", dt_s},
           {"step_retries", retries}};
+  if (warm_start) j["warm_dropped"] = warm_dropped;
+  return j;
 }
 
 std::array<double, 2> triangle_sw(const mesher::WallMesh& m, std::size_t t) {
@@ -121,6 +124,8 @@ ChuteCaseResult ChuteCaseResult::from_json(const nlohmann::json& j) {
   r.wall_s = j["wall_s"];
   r.simulated_time_s = j.value("simulated_time_s", 0.0);
   r.warm_start = j.contains("warm_start") && !j["warm_start"].is_null();
+  if (r.warm_start) r.warm_source = j["warm_start"].is_string() ? j["warm_start"].get<std::string>() : "";
+  r.warm_dropped = j.value("warm_dropped", std::size_t{0});
   r.rebuilds = j.value("rebuilds", std::int64_t{0});
   r.wall_refreshes = j.value("wall_refreshes", std::int64_t{0});
   r.list_inserts = j.value("list_inserts", std::int64_t{0});
@@ -190,7 +195,6 @@ FidelitySettings checked_settings(const design::DesignParams& params, const Oper
                                   const FidelitySettings& fid_in, const WarmStart* warm) {
   FidelitySettings fid = fid_in;
   if (warm && warm->particles) {
-    require(warm->wall != nullptr, "warm start", "(incomplete)", "needs a wall");
     require(warm->resettle_s >= 0, "life.resettle_s", warm->resettle_s, "must be >= 0 (s)");
     require(fid.window_length_s > 0, "fidelity.window_length_s", fid.window_length_s, "must be > 0 (s)");
     fid.steady_auto = false;
@@ -456,6 +460,29 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
   res.seed = seed;
   res.warm_start = warm && warm->particles;
   res.scale_to_full = geo.scale_to_full;
+  // A state from another design or slice, laid onto this one.
+  WarmStart laid;
+  std::vector<CaseParticle> laid_particles;
+  if (res.warm_start) {
+    res.warm_source = warm->source;
+    if (warm->max_overlap_fraction >= 0 || (warm->slice_width_m > 0 && warm->slice_width_m != geo.width_m)) {
+      const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
+      laid = *warm;
+      laid_particles = geo.slice && warm->slice_width_m > 0
+                           ? relay_periodic_slice(*warm->particles, warm->slice_width_m, geo.width_m,
+                                                  std::max(0.0, warm->max_overlap_fraction))
+                           : *warm->particles;
+      if (warm->max_overlap_fraction >= 0)
+        drop_wall_overlaps(laid_particles, geo.mesh, warm->max_overlap_fraction, 2 * rmax,
+                           geo.slice ? geo.width_m : 0.0);
+      const double before = geo.slice && warm->slice_width_m > 0
+                                ? static_cast<double>(warm->particles->size()) * geo.width_m / warm->slice_width_m
+                                : static_cast<double>(warm->particles->size());
+      res.warm_dropped = static_cast<std::size_t>(std::max(0.0, std::round(before) - static_cast<double>(laid_particles.size())));
+      laid.particles = &laid_particles;
+      warm = &laid;
+    }
+  }
   res.feed_rate_kg_s = op.feed_kg_s / res.scale_to_full;
 
   ChuteMaterials mats;

@@ -80,10 +80,19 @@ struct CaseParticle {
 /// for `resettle_s`, then the window of `FidelitySettings::window_length_s`
 /// is measured (no steady-state search: the stream is steady already).
 /// Without particles the case fills from empty as usual, on this wall.
+/// A state from another design (the optimiser's evaluations start from the
+/// smooth chute's stream, studies/warm_start.hpp) is laid onto this case's
+/// slice width and wall first: `max_overlap_fraction` >= 0 removes the
+/// particles the wall overlaps by more than that fraction of their radius
+/// (or holds inside a texture element), `slice_width_m` > 0 names the slice
+/// the state was simulated in.
 struct WarmStart {
-  const mesher::WallMesh* wall = nullptr;            ///< the wall (with surface_coords and zones)
+  const mesher::WallMesh* wall = nullptr;            ///< the wall (null: the design's own)
   const std::vector<CaseParticle>* particles = nullptr;  ///< null: fill from empty
   double resettle_s = 0.05;
+  double max_overlap_fraction = -1;  ///< < 0: keep every particle (a worn wall moved by microns)
+  double slice_width_m = 0;          ///< the state's slice (0: this case's width)
+  std::string source = "previous epoch's particle state";  ///< what the state is, for the results
 };
 
 struct ChuteCaseResult {
@@ -126,6 +135,8 @@ struct ChuteCaseResult {
   std::uint64_t seed = 0;
   double simulated_time_s = 0;          ///< DEM time simulated (a warm start: re-settle + window)
   bool warm_start = false;              ///< continued from a stored particle state
+  std::string warm_source;              ///< WarmStart::source
+  std::size_t warm_dropped = 0;         ///< particles of the state left out (overlaps, the slice's cut)
   std::vector<CaseParticle> final_particles;  ///< the state at the end (for the next warm start)
   double dt_s = 0;                      ///< the DEM step of the run kept
   std::vector<StepRetry> step_retries;  ///< the runs that blew up before it (reduced-step reruns)

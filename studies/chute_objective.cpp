@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -86,6 +88,7 @@ class ChuteEvaluator : public opt::Evaluator {
     if (metric_ != "volume" && metric_ != "rate" && metric_ != "life_hours" && metric_ != "life_wear_m3")
       throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate, life_hours, life_wear_m3");
     if (is_life()) read_life_keys(k);
+    read_warm_keys(k);
     fid_ = read_fidelity(k, op_.scenario, level_);
     read_robust_keys(k, cfg);
     for (const auto& v : cfg.variables) {
@@ -98,9 +101,9 @@ class ChuteEvaluator : public opt::Evaluator {
   opt::Evaluation evaluate(const opt::Candidate& c, std::uint64_t seed, int) override {
     design::DesignParams p = base_;
     for (const auto& [name, value] : c.x) design::set_parameter(p, name, value);
-    return run(p, seed);
+    return run(p, seed, false);
   }
-  opt::Evaluation evaluate_baseline(std::uint64_t seed, int) override { return run(smooth_, seed); }
+  opt::Evaluation evaluate_baseline(std::uint64_t seed, int) override { return run(smooth_, seed, true); }
 
   std::string key() const override {
     std::string k = fmt::format("chute:{}|{}|{}|{}|{}|{}|{}", abrasive_ ? "abrasive" : "erosive", to_string(level_),
@@ -116,6 +119,7 @@ class ChuteEvaluator : public opt::Evaluator {
       k += fmt::format("|operating {} aggregate {}", pts.dump(), opt::to_string(agg_));
     }
     if (blockage_) k += fmt::format("|blockage tol {}", blockage_tol_);
+    if (warm_) k += fmt::format("|warm smooth resettle {} overlap {}", resettle_s_, kWarmOverlapFraction);
     return k;
   }
   bool has_blockage() const override { return !is_life(); }
@@ -277,15 +281,65 @@ class ChuteEvaluator : public opt::Evaluator {
     return e;
   }
 
-  opt::Evaluation run(const design::DesignParams& p, std::uint64_t seed) {
-    const double period = p.texture.model == design::TextureModel::abrasive ? p.texture.abrasive.d0_m
-                          : p.texture.model == design::TextureModel::erosive ? p.texture.erosive.f0_m
-                                                                              : (abrasive_ ? base_.texture.abrasive.d0_m
-                                                                                           : base_.texture.erosive.f0_m);
-    const FidelitySettings f = fid_.for_design(period);
+  /// The texture period that sizes a design's slice (the base design's for
+  /// the smooth chute).
+  double period_of(const design::DesignParams& p) const {
+    if (p.texture.model == design::TextureModel::abrasive) return p.texture.abrasive.d0_m;
+    if (p.texture.model == design::TextureModel::erosive) return p.texture.erosive.f0_m;
+    return abrasive_ ? base_.texture.abrasive.d0_m : base_.texture.erosive.f0_m;
+  }
+
+  /// warm_start = "smooth": a candidate starts from the smooth chute's
+  /// stream at the end of its window (same seed and operating point), laid
+  /// onto the candidate's slice and wall, re-settles for resettle_s and is
+  /// measured over window_length_s; the smooth baselines themselves run
+  /// cold, and leave their state for the candidates.
+  void read_warm_keys(opt::KeyChecker& k) {
+    const std::string w = k.string("warm_start", "none");
+    if (w != "none" && w != "smooth")
+      throw bad_value(k.path("warm_start"), "'" + w + "'",
+                      "one of none (every case fills the chute from empty), smooth (candidates start from the "
+                      "smooth chute's steady stream)");
+    warm_ = w == "smooth";
+    if (warm_ && is_life())
+      throw bad_value(k.path("warm_start"), "'" + w + "'",
+                      "a life metric warm-starts its own epochs; warm_start = \"smooth\" is for one-window metrics");
+    if (!warm_) return;
+    resettle_s_ = k.number("resettle_s", resettle_s_);
+    require(resettle_s_ >= 0, k.path("resettle_s"), resettle_s_, "must be >= 0 (s)");
+  }
+
+  /// One case of design p at operating point `point` (its index; 0 without
+  /// [[objective.operating]]), cold or warm-started from the smooth stream.
+  ChuteCaseResult case_of(const design::DesignParams& p, const OperatingPoint& op, std::size_t point,
+                          const FidelitySettings& f, std::uint64_t seed, bool baseline) {
+    if (!warm_) return run_chute_case(p, op, f, seed);
+    const auto key = std::make_pair(seed, point);
+    if (baseline) {
+      ChuteCaseResult r = run_chute_case(p, op, f, seed);
+      smooth_states_[key] = {std::move(r.final_particles), f.slice_width_m};
+      return r;
+    }
+    auto it = smooth_states_.find(key);
+    if (it == smooth_states_.end()) {  // a rank that did not run this baseline runs its own
+      const FidelitySettings fs = fid_.for_design(period_of(smooth_));
+      ChuteCaseResult r = run_chute_case(smooth_, op, fs, seed);
+      it = smooth_states_.emplace(key, SmoothState{std::move(r.final_particles), fs.slice_width_m}).first;
+    }
+    WarmStart w;
+    w.particles = &it->second.particles;
+    w.resettle_s = resettle_s_;
+    w.max_overlap_fraction = kWarmOverlapFraction;
+    w.slice_width_m = it->second.slice_width_m;
+    w.source = fmt::format("the smooth chute's stream at the end of its window (seed {})", seed);
+    return run_chute_case(p, op, f, seed, {}, {}, &w);
+  }
+
+  opt::Evaluation run(const design::DesignParams& p, std::uint64_t seed, bool baseline) {
+    const FidelitySettings f = fid_.for_design(period_of(p));
     if (is_life()) return run_life(p, seed, f);
-    if (!points_.empty()) return run_points(p, seed, f);
-    const ChuteCaseResult r = run_chute_case(p, op_, f, seed);
+    if (!points_.empty()) return run_points(p, seed, f, baseline);
+    const ChuteCaseResult r = case_of(p, op_, 0, f, seed, baseline);
     opt::Evaluation e;
     const double v = wear_of(r);
     e.objective = v;
@@ -304,14 +358,16 @@ class ChuteEvaluator : public opt::Evaluator {
   /// A robust objective: one case per operating point (same seed), wear
   /// aggregated, throughput (kg/s) the first point's, per-point numbers in
   /// extra.operating, the blockage constraint the worst point's.
-  opt::Evaluation run_points(const design::DesignParams& p, std::uint64_t seed, const FidelitySettings& f) {
+  opt::Evaluation run_points(const design::DesignParams& p, std::uint64_t seed, const FidelitySettings& f,
+                             bool baseline) {
     opt::Evaluation e;
     nlohmann::json pts = nlohmann::json::array();
     std::vector<double> wear;
     std::vector<std::string> why;
     double g = -std::numeric_limits<double>::infinity();
-    for (const auto& pt : points_) {
-      const ChuteCaseResult r = run_chute_case(p, pt.op, f, seed);
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const NamedPoint& pt = points_[i];
+      const ChuteCaseResult r = case_of(p, pt.op, i, f, seed, baseline);
       const BlockageCheck b = blocked(r, pt.op);
       wear.push_back(wear_of(r));
       g = std::max(g, b.g);
@@ -351,6 +407,15 @@ class ChuteEvaluator : public opt::Evaluator {
   double blockage_tol_ = 0.02;
   LifeSettings life_;
   double liner_m_ = 6e-3;
+  /// Warm starts: the smooth stream's state per (seed, operating point).
+  static constexpr double kWarmOverlapFraction = 0.05;  ///< wall overlaps above 5 % of r are removed
+  struct SmoothState {
+    std::vector<CaseParticle> particles;
+    double slice_width_m = 0;
+  };
+  bool warm_ = false;
+  double resettle_s_ = 0.05;
+  std::map<std::pair<std::uint64_t, std::size_t>, SmoothState> smooth_states_;
 };
 
 }  // namespace
