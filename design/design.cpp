@@ -11,77 +11,24 @@
 
 #include "design/design_toml.hpp"
 #include "util/error.hpp"
+#include "util/toml_reader.hpp"
 
 namespace bionicwear::design {
 namespace {
 
-/// Reads typed values from a TOML table and remembers which keys were used.
-class Reader {
- public:
-  Reader(const toml::table* t, std::string prefix, std::string source)
-      : t_(t), prefix_(std::move(prefix)), source_(std::move(source)) {}
-
-  bool has(const std::string& key) const { return t_ && t_->contains(key); }
-
-  double number(const std::string& key, double current, double scale = 1.0) {
-    used_.insert(key);
-    if (!has(key)) return current * scale;
-    const toml::node& n = *t_->get(key);
-    auto v = n.value<double>();
-    if (!n.is_number() || !v)
-      throw InputError(fmt::format("{}: {}{} must be a number", source_, prefix_, key));
-    if (!std::isfinite(*v)) throw bad_value(prefix_ + key, *v, "rule: must be finite");
-    return *v * scale;
-  }
-  std::string string(const std::string& key, const std::string& current) {
-    used_.insert(key);
-    if (!has(key)) return current;
-    auto v = t_->get(key)->value<std::string>();
-    if (!t_->get(key)->is_string() || !v)
-      throw InputError(fmt::format("{}: {}{} must be a string", source_, prefix_, key));
-    return *v;
-  }
-  bool boolean(const std::string& key, bool current) {
-    used_.insert(key);
-    if (!has(key)) return current;
-    auto v = t_->get(key)->value<bool>();
-    if (!t_->get(key)->is_boolean() || !v)
-      throw InputError(fmt::format("{}: {}{} must be true or false", source_, prefix_, key));
-    return *v;
-  }
-  void mark(const std::string& key) { used_.insert(key); }
-  /// Throws for keys that were never asked for.
-  void finish() const {
-    if (!t_) return;
-    for (auto&& [k, v] : *t_) {
-      std::string key(k.str());
-      if (!used_.count(key)) {
-        std::string known;
-        for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-        throw InputError(fmt::format("{}: unknown key '{}{}' (known keys here: {})", source_, prefix_, key, known));
-      }
-    }
-  }
-
- private:
-  const toml::table* t_;
-  std::string prefix_, source_;
-  std::set<std::string> used_;
-};
-
-const toml::table* subtable(const toml::table& t, const char* name, const std::string& source) {
-  if (!t.contains(name)) return nullptr;
-  const toml::table* s = t.get(name)->as_table();
-  if (!s) throw InputError(fmt::format("{}: '{}' must be a table ([{}])", source, name, name));
-  return s;
+/// A number of the file times `scale` (mm -> m); `current` (in file units)
+/// when the key is absent.
+double scaled(TomlReader& r, const std::string& key, double current, double scale = 1.0) {
+  return r.number(key, current) * scale;
 }
 
-ChuteKind parse_kind(const std::string& k, const std::string& source) {
+ChuteKind parse_kind(TomlReader& c) {
+  const std::string k = c.string("kind", "loading");
   if (k == "loading") return ChuteKind::loading;
   if (k == "impact") return ChuteKind::impact;
   if (k == "plate") return ChuteKind::plate;
   if (k == "disk") return ChuteKind::disk;
-  throw InputError(fmt::format("{}: chute.kind = \"{}\": rule one of loading, impact, plate, disk", source, k));
+  throw c.error("kind", toml_text(c.get("kind")), "rule: one of loading, impact, plate, disk");
 }
 
 MeshDefaults mesh_defaults_for(ChuteKind k) {
@@ -95,20 +42,16 @@ MeshDefaults mesh_defaults_for(ChuteKind k) {
 
 DesignParams design_from_toml(const toml::table& root, const std::string& source) {
   DesignParams p;
-  Reader top(&root, "", source);
+  TomlReader top(&root, source);
   p.name = top.string("name", "");
   p.description = top.string("description", "");
-  const toml::table* ct = subtable(root, "chute", source);
-  const toml::table* tt = subtable(root, "texture", source);
-  const toml::table* mt = subtable(root, "mesh", source);
-  top.mark("chute");
-  top.mark("texture");
-  top.mark("mesh");
+  TomlReader c = top.table("chute");
+  TomlReader t = top.table("texture");
+  TomlReader m = top.table("mesh");
   top.finish();
 
   // chute
-  Reader c(ct, "chute.", source);
-  const ChuteKind kind = parse_kind(c.string("kind", "loading"), source);
+  const ChuteKind kind = parse_kind(c);
   switch (kind) {
     case ChuteKind::loading: p.chute = loading_defaults(); break;
     case ChuteKind::impact: p.chute = impact_defaults(); break;
@@ -117,88 +60,80 @@ DesignParams design_from_toml(const toml::table& root, const std::string& source
   }
   auto& ch = p.chute;
   const double mm = 1e-3;
-  ch.thickness_m = c.number("thickness_mm", ch.thickness_m / mm, mm);
+  ch.thickness_m = scaled(c, "thickness_mm", ch.thickness_m / mm, mm);
   if (kind == ChuteKind::plate) {
-    ch.length_m = c.number("length_mm", ch.length_m / mm, mm);
-    ch.width_m = c.number("width_mm", ch.width_m / mm, mm);
+    ch.length_m = scaled(c, "length_mm", ch.length_m / mm, mm);
+    ch.width_m = scaled(c, "width_mm", ch.width_m / mm, mm);
   } else if (kind == ChuteKind::disk) {
-    ch.disk_radius_m = c.number("disk_radius_mm", ch.disk_radius_m / mm, mm);
+    ch.disk_radius_m = scaled(c, "disk_radius_mm", ch.disk_radius_m / mm, mm);
   } else {
-    ch.radius_m = c.number("radius_mm", ch.radius_m / mm, mm);
-    ch.arc_start_deg = c.number("arc_start_deg", ch.arc_start_deg);
-    ch.arc_end_deg = c.number("arc_end_deg", ch.arc_end_deg);
-    ch.impact_start_deg = c.number("impact_start_deg", ch.impact_start_deg);
-    ch.impact_end_deg = c.number("impact_end_deg", ch.impact_end_deg);
-    ch.outlet_length_m = c.number("outlet_length_mm", ch.outlet_length_m / mm, mm);
-    ch.bottom_width_m = c.number("bottom_width_mm", ch.bottom_width_m / mm, mm);
-    ch.side_angle_deg = c.number("side_angle_deg", ch.side_angle_deg);
-    ch.side_height_m = c.number("side_height_mm", ch.side_height_m / mm, mm);
+    ch.radius_m = scaled(c, "radius_mm", ch.radius_m / mm, mm);
+    ch.arc_start_deg = scaled(c, "arc_start_deg", ch.arc_start_deg);
+    ch.arc_end_deg = scaled(c, "arc_end_deg", ch.arc_end_deg);
+    ch.impact_start_deg = scaled(c, "impact_start_deg", ch.impact_start_deg);
+    ch.impact_end_deg = scaled(c, "impact_end_deg", ch.impact_end_deg);
+    ch.outlet_length_m = scaled(c, "outlet_length_mm", ch.outlet_length_m / mm, mm);
+    ch.bottom_width_m = scaled(c, "bottom_width_mm", ch.bottom_width_m / mm, mm);
+    ch.side_angle_deg = scaled(c, "side_angle_deg", ch.side_angle_deg);
+    ch.side_height_m = scaled(c, "side_height_mm", ch.side_height_m / mm, mm);
   }
   c.finish();
 
   // texture
-  Reader t(tt, "texture.", source);
   auto& tx = p.texture;
   const std::string model = t.string("model", "none");
   if (model == "none") tx.model = TextureModel::none;
   else if (model == "abrasive") tx.model = TextureModel::abrasive;
   else if (model == "erosive") tx.model = TextureModel::erosive;
-  else throw InputError(fmt::format("{}: texture.model = \"{}\": rule one of none, abrasive, erosive", source, model));
+  else throw t.error("model", toml_text(t.get("model")), "rule: one of none, abrasive, erosive");
   if (tx.model == TextureModel::abrasive) {
     auto& a = tx.abrasive;
-    a.a0_m = t.number("a0", a.a0_m / mm, mm);
-    a.b0_m = t.number("b0", a.b0_m / mm, mm);
-    a.c0_m = t.number("c0", a.c0_m / mm, mm);
-    a.d0_m = t.number("d0", a.d0_m / mm, mm);
-    a.height_m = t.number("height_mm", a.height_m / mm, mm);
-    a.angle_deg = t.number("angle_deg", a.angle_deg);
+    a.a0_m = scaled(t, "a0", a.a0_m / mm, mm);
+    a.b0_m = scaled(t, "b0", a.b0_m / mm, mm);
+    a.c0_m = scaled(t, "c0", a.c0_m / mm, mm);
+    a.d0_m = scaled(t, "d0", a.d0_m / mm, mm);
+    a.height_m = scaled(t, "height_mm", a.height_m / mm, mm);
+    a.angle_deg = scaled(t, "angle_deg", a.angle_deg);
     a.staggered = t.boolean("staggered", a.staggered);
   }
   if (tx.model == TextureModel::erosive) {
     auto& e = tx.erosive;
-    e.e0_m = t.number("e0", e.e0_m / mm, mm);
-    e.f0_m = t.number("f0", e.f0_m / mm, mm);
-    e.g0_m = t.number("g0", e.g0_m / mm, mm);
-    e.h0_m = t.number("h0", e.h0_m / mm, mm);
-    e.i0_m = t.number("i0", e.i0_m / mm, mm);
-    e.j0_m = t.number("j0", e.j0_m / mm, mm);
+    e.e0_m = scaled(t, "e0", e.e0_m / mm, mm);
+    e.f0_m = scaled(t, "f0", e.f0_m / mm, mm);
+    e.g0_m = scaled(t, "g0", e.g0_m / mm, mm);
+    e.h0_m = scaled(t, "h0", e.h0_m / mm, mm);
+    e.i0_m = scaled(t, "i0", e.i0_m / mm, mm);
+    e.j0_m = scaled(t, "j0", e.j0_m / mm, mm);
     const std::string shape = t.string("spike_shape", "dome");
     if (shape == "dome") e.spike_shape = ErosiveParams::SpikeShape::dome;
     else if (shape == "cone") e.spike_shape = ErosiveParams::SpikeShape::cone;
-    else throw InputError(fmt::format("{}: texture.spike_shape = \"{}\": rule one of dome, cone", source, shape));
-    e.spike_height_m = t.number("spike_height_mm", e.spike_height_m / mm, mm);
-    e.ridge_angle_deg = t.number("ridge_angle_deg", e.ridge_angle_deg);
+    else throw t.error("spike_shape", toml_text(t.get("spike_shape")), "rule: one of dome, cone");
+    e.spike_height_m = scaled(t, "spike_height_mm", e.spike_height_m / mm, mm);
+    e.ridge_angle_deg = scaled(t, "ridge_angle_deg", e.ridge_angle_deg);
   }
   if (tx.model != TextureModel::none) {
     tx.region = t.string("region", tx.region);
-    tx.s_start_m = t.number("s_start_mm", tx.s_start_m / mm, mm);
-    tx.s_end_m = t.number("s_end_mm", tx.s_end_m / mm, mm);
-    tx.width_m = t.number("width_mm", tx.width_m / mm, mm);
-    tx.margin_m = t.number("margin_mm", tx.margin_m / mm, mm);
+    tx.s_start_m = scaled(t, "s_start_mm", tx.s_start_m / mm, mm);
+    tx.s_end_m = scaled(t, "s_end_mm", tx.s_end_m / mm, mm);
+    tx.width_m = scaled(t, "width_mm", tx.width_m / mm, mm);
+    tx.margin_m = scaled(t, "margin_mm", tx.margin_m / mm, mm);
     tx.enforce_rules = t.boolean("enforce_rules", tx.enforce_rules);
     tx.allow_overlap = t.boolean("allow_overlap", tx.allow_overlap);
-    tx.d50_m = t.number("d50_mm", tx.d50_m / mm, mm);
+    tx.d50_m = scaled(t, "d50_mm", tx.d50_m / mm, mm);
     tx.material = t.string("material", tx.material);
   }
   t.finish();
 
   // mesh
   p.mesh = mesh_defaults_for(kind);
-  Reader m(mt, "mesh.", source);
-  p.mesh.max_edge_m = m.number("max_edge_mm", p.mesh.max_edge_m / mm, mm);
-  p.mesh.chord_error_m = m.number("chord_error_mm", p.mesh.chord_error_m / mm, mm);
+  p.mesh.max_edge_m = scaled(m, "max_edge_mm", p.mesh.max_edge_m / mm, mm);
+  p.mesh.chord_error_m = scaled(m, "chord_error_mm", p.mesh.chord_error_m / mm, mm);
   m.finish();
   return p;
 }
 
 DesignParams design_from_toml_text(std::string_view text, const std::string& source) {
-  toml::table t;
-  try {
-    t = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw InputError(fmt::format("{}:{}:{}: TOML error: {}", source, b.line, b.column, e.description()));
-  }
+  const toml::table t = parse_toml_text(text, source);
   if (t.empty())
     throw InputError(fmt::format("{}: the design file is empty (rule: a design names at least its [chute]; see "
                                  "studies/designs/)",
@@ -217,7 +152,9 @@ DesignParams load_design_params(const std::filesystem::path& path) {
   return p;
 }
 
-Design load_design(const std::filesystem::path& path) { return build_design(load_design_params(path)); }
+Design load_design(const std::filesystem::path& path) {
+  return in_file(path.string(), [&] { return build_design(load_design_params(path)); });
+}
 
 Region texture_region(const DesignParams& p, const ChuteSurface& s) {
   const auto& tx = p.texture;

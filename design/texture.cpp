@@ -112,6 +112,107 @@ bool Bump::near(double s_, double w_, double m) const {
   return (u / A) * (u / A) + (v / B) * (v / B) < 1;
 }
 
+// -------------------------------------------------------- design rules ----
+namespace {
+
+/// coef x name, name a parameter (parameter_names(), file units).
+struct Term {
+  double coef;
+  std::string name;
+};
+
+/// A rule as written: lhs OP rhs, both sides sums of terms plus a constant.
+struct RuleSpec {
+  std::string name;
+  std::vector<Term> lhs;
+  std::string op;
+  std::vector<Term> rhs;
+  double rhs_constant = 0;
+};
+
+/// A texture parameter in file units (mm), as design::get_parameter gives it.
+double parameter_mm(const TextureParams& p, const std::string& n) {
+  const auto& a = p.abrasive;
+  const auto& e = p.erosive;
+  const std::map<std::string, double> m{{"a0", a.a0_m},  {"b0", a.b0_m},   {"c0", a.c0_m},
+                                        {"d0", a.d0_m},  {"height", a.height_m}, {"e0", e.e0_m},
+                                        {"f0", e.f0_m},  {"g0", e.g0_m},   {"h0", e.h0_m},
+                                        {"i0", e.i0_m},  {"j0", e.j0_m},   {"spike_height", e.spike_height_m},
+                                        {"d50", p.d50_m}};
+  return m.at(n) / 1e-3;
+}
+
+/// The SPEC §2 rules validate() checks, in its order.  The convex height is
+/// height_mm when given (or varied), else b0; the spike height likewise
+/// spike_height_mm, else e0.
+std::vector<RuleSpec> rule_specs(const TextureParams& p, const std::vector<std::string>& vars) {
+  auto varies = [&](const char* n) { return std::find(vars.begin(), vars.end(), n) != vars.end(); };
+  if (p.model == TextureModel::abrasive) {
+    const std::string h = varies("height") || p.abrasive.height_m > 0 ? "height" : "b0";
+    return {{"a0 >= b0 (particles can pass)", {{1, "a0"}}, ">=", {{1, "b0"}}},
+            {"convex height <= d50 (particles can roll over)", {{1, h}}, "<=", {{1, "d50"}}},
+            {"c0 > 2 a0 (rows spaced wider than the convex)", {{1, "c0"}}, ">", {{2, "a0"}}},
+            {"d0 > 2 b0 (convexes spaced wider than the convex)", {{1, "d0"}}, ">", {{2, "b0"}}}};
+  }
+  if (p.model == TextureModel::erosive) {
+    const std::string sh = varies("spike_height") || p.erosive.spike_height_m > 0 ? "spike_height" : "e0";
+    return {{"j0 > spike height (ridges shield the spikes)", {{1, "j0"}}, ">", {{1, sh}}},
+            {"e0 <= d50/2 + 0.5 mm (particles roll after impact)", {{1, "e0"}}, "<=", {{0.5, "d50"}}, 0.5},
+            {"h0 - i0 >= 2 e0 (a spike row fits between ridges)", {{1, "h0"}, {-1, "i0"}}, ">=", {{2, "e0"}}},
+            {"f0 <= 4 d50 (spike spacing of the order of a particle size)", {{1, "f0"}}, "<=", {{4, "d50"}}},
+            {"g0 <= 4 d50 (spike spacing of the order of a particle size)", {{1, "g0"}}, "<=", {{4, "d50"}}}};
+  }
+  return {};
+}
+
+/// "h0 - i0", "2*a0", "3": the varied terms of one side, then its constant.
+std::string side_text(const std::vector<Term>& terms, double constant) {
+  std::string o;
+  for (const auto& t : terms) {
+    const double c = std::abs(t.coef);
+    const std::string term = c == 1 ? t.name : fmt::format("{}*{}", c, t.name);
+    if (o.empty()) o = (t.coef < 0 ? "-" : "") + term;
+    else o += (t.coef < 0 ? " - " : " + ") + term;
+  }
+  if (o.empty()) return fmt::format("{}", constant);
+  if (constant != 0) o += fmt::format(" {} {}", constant < 0 ? "-" : "+", std::abs(constant));
+  return o;
+}
+
+}  // namespace
+
+bool DesignRule::holds(const std::map<std::string, double>& x) const {
+  double v = 0;
+  for (const auto& [n, c] : coef) v += c * x.at(n);
+  if (op == ">=") return v >= constant;
+  if (op == ">") return v > constant;
+  if (op == "<=") return v <= constant;
+  return v < constant;
+}
+
+std::vector<DesignRule> texture_rules(const TextureParams& p, const std::vector<std::string>& variables) {
+  std::vector<DesignRule> out;
+  if (!p.enforce_rules) return out;
+  auto varies = [&](const std::string& n) { return std::find(variables.begin(), variables.end(), n) != variables.end(); };
+  for (const RuleSpec& r : rule_specs(p, variables)) {
+    // Fixed parameters become constants of their side.
+    std::vector<Term> lhs, rhs;
+    double lc = 0, rc = r.rhs_constant;
+    for (const auto& t : r.lhs) varies(t.name) ? lhs.push_back(t) : void(lc += t.coef * parameter_mm(p, t.name));
+    for (const auto& t : r.rhs) varies(t.name) ? rhs.push_back(t) : void(rc += t.coef * parameter_mm(p, t.name));
+    if (lhs.empty() && rhs.empty()) continue;
+    DesignRule d;
+    d.name = r.name;
+    d.op = r.op;
+    d.expression = side_text(lhs, lc) + " " + r.op + " " + side_text(rhs, rc);
+    for (const auto& t : lhs) d.coef[t.name] += t.coef;
+    for (const auto& t : rhs) d.coef[t.name] -= t.coef;
+    d.constant = rc - lc;
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
 // ------------------------------------------------------------ validate ----
 
 void validate(const TextureParams& p) {

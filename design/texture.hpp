@@ -5,6 +5,7 @@
 // h(s, w) (metres along the bottom normal n).  SI inside; the thesis values
 // (mm) are the defaults.
 #include <cstddef>
+#include <map>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -98,6 +99,29 @@ struct TextureParams {
 /// enforce_rules, the SPEC §2 design rules; plus the no-overlap check of the
 /// spacing unless allow_overlap.  Throws InputError "KEY = VALUE: rule ...".
 void validate(const TextureParams& p);
+
+/// One SPEC §2 design rule of a texture as data for the optimiser: a name
+/// (the rule and why it holds) and a linear inequality over the design
+/// parameters the optimiser varies (parameter_names(), file units: mm),
+/// every other parameter replaced by its value, e.g. "b0 <= 3".  The same
+/// rule validate() checks when enforce_rules is on (strict inequalities are
+/// enforced by the optimiser in their closure).
+struct DesignRule {
+  std::string name;        ///< e.g. "a0 >= b0 (particles can pass)"
+  std::string expression;  ///< e.g. "a0 >= b0", "h0 - i0 >= 3"
+  /// The inequality as  sum coef * x  OP  constant, OP one of >=, >, <=, <.
+  std::map<std::string, double> coef;
+  std::string op;
+  double constant = 0;
+  /// True when the rule holds at x (every variable of coef in x).
+  bool holds(const std::map<std::string, double>& x) const;
+};
+
+/// The design rules of the texture of `p` (its model; none for a smooth
+/// chute or when enforce_rules is off) over `variables`: a rule none of whose
+/// parameters varies is left out (it holds or fails for every candidate
+/// alike, and building the design checks it).
+std::vector<DesignRule> texture_rules(const TextureParams& p, const std::vector<std::string>& variables);
 
 /// Rectangle of application in (s, w).  periodic_w: the w borders are the
 /// periodic borders of a slice (bumps are phased so none straddles them;

@@ -26,6 +26,8 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "util/toml_reader.hpp"
+
 namespace bionicwear::opt {
 
 /// A design point: variable name -> value in the study's units (mm for
@@ -33,6 +35,13 @@ namespace bionicwear::opt {
 /// snapped to the manufacturing grid when an Evaluator sees them.
 struct Candidate {
   std::map<std::string, double> x;
+};
+
+/// A design rule a model states for its variables (a linear inequality in
+/// the syntax of constraints.design_rules).
+struct NamedRule {
+  std::string name;        ///< e.g. "a0 >= b0 (particles can pass)"
+  std::string expression;  ///< e.g. "a0 >= b0"
 };
 
 /// Result of one evaluation (one candidate, one seed/replicate).
@@ -81,6 +90,13 @@ class Evaluator {
   /// evaluated (e.g. a0 < b0 has no valid geometry).  The optimiser then
   /// returns a penalty value for them without calling evaluate().
   virtual bool needs_feasible_design() const { return false; }
+  /// The design rules of the model's geometry over `variables` (the
+  /// chute objectives: the texture's, from the design).  The study enforces
+  /// them and may add its own (merge_design_rules).
+  virtual std::vector<NamedRule> design_rules(const std::vector<std::string>& variables) const {
+    (void)variables;
+    return {};
+  }
   /// Allowed variable names (empty: any name).
   virtual std::vector<std::string> allowed_variables() const { return {}; }
   /// Names of the objectives this model reports in Evaluation::objectives
@@ -118,34 +134,10 @@ class Evaluator {
   virtual DesignExport design_export() const { return {}; }
 };
 
-/// A TOML node as text (for error messages).
-std::string toml_text(const toml::node* n);
-
-/// Tracks which keys of a TOML table were read, so leftovers become
-/// InputError "PREFIX.KEY = VALUE: unknown key".
-class KeyChecker {
- public:
-  KeyChecker(const toml::table* table, std::string prefix);
-  const toml::node* get(const std::string& key);
-  double number(const std::string& key, double fallback);
-  std::optional<double> number(const std::string& key);
-  std::string string(const std::string& key, const std::string& fallback);
-  bool boolean(const std::string& key, bool fallback);
-  std::int64_t integer(const std::string& key, std::int64_t fallback);
-  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback);
-  std::string path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
-  void finish() const;  ///< throws on the first key never read
-
- private:
-  const toml::table* table_;
-  std::string prefix_;
-  std::vector<std::string> seen_;
-};
-
 struct ObjectiveConfig {
   std::string name;                       ///< e.g. "analytic:sphere"
   const toml::table* table = nullptr;     ///< the study's [objective] table (may be null)
-  KeyChecker* keys = nullptr;             ///< reads cfg.table with strict key checking
+  TomlReader* keys = nullptr;             ///< reads cfg.table with strict key checking
   std::vector<std::string> variables;     ///< variable names the study declares
   std::filesystem::path study_dir;        ///< for relative paths in the table
   bool blockage = false;                  ///< constraints.blockage: report the "blockage" constraint

@@ -148,7 +148,7 @@ class ExpressionEvaluator final : public Evaluator {
 }  // namespace
 
 std::unique_ptr<Evaluator> make_expression_evaluator(const ObjectiveConfig& cfg) {
-  KeyChecker& k = *cfg.keys;
+  TomlReader& k = *cfg.keys;
   require(!cfg.variables.empty(), "variables", "(none)", "an expression objective needs at least one variable");
   std::vector<std::pair<int, Expr>> f, g;
   static const std::regex fkey("f([1-9][0-9]*)"), gkey("g([1-9][0-9]*)");

@@ -65,79 +65,6 @@ Evaluation evaluation_from_json(const nlohmann::json& j) {
   return e;
 }
 
-// ---------------------------------------------------------- KeyChecker ----
-std::string toml_text(const toml::node* n) {
-  if (!n) return "(missing)";
-  std::ostringstream o;
-  o << toml::node_view<const toml::node>(n);
-  return o.str();
-}
-
-KeyChecker::KeyChecker(const toml::table* table, std::string prefix) : table_(table), prefix_(std::move(prefix)) {}
-
-const toml::node* KeyChecker::get(const std::string& key) {
-  seen_.push_back(key);
-  if (!table_) return nullptr;
-  return table_->get(key);
-}
-
-std::optional<double> KeyChecker::number(const std::string& key) {
-  const toml::node* n = get(key);
-  if (!n) return std::nullopt;
-  if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) {
-    require(std::isfinite(*v), path(key), *v, "must be finite");
-    return *v;
-  }
-  throw bad_value(path(key), toml_text(n), "must be a number");
-}
-
-double KeyChecker::number(const std::string& key, double fallback) { return number(key).value_or(fallback); }
-
-std::string KeyChecker::string(const std::string& key, const std::string& fallback) {
-  const toml::node* n = get(key);
-  if (!n) return fallback;
-  if (auto v = n->value<std::string>(); v && n->is_string()) return *v;
-  throw bad_value(path(key), toml_text(n), "must be a string");
-}
-
-bool KeyChecker::boolean(const std::string& key, bool fallback) {
-  const toml::node* n = get(key);
-  if (!n) return fallback;
-  if (n->is_boolean()) return *n->value<bool>();
-  throw bad_value(path(key), toml_text(n), "must be true or false");
-}
-
-std::int64_t KeyChecker::integer(const std::string& key, std::int64_t fallback) {
-  const toml::node* n = get(key);
-  if (!n) return fallback;
-  if (n->is_integer()) return *n->value<std::int64_t>();
-  throw bad_value(path(key), toml_text(n), "must be an integer");
-}
-
-std::vector<double> KeyChecker::numbers(const std::string& key, const std::vector<double>& fallback) {
-  const toml::node* n = get(key);
-  if (!n) return fallback;
-  const toml::array* a = n->as_array();
-  if (!a) throw bad_value(path(key), toml_text(n), "must be an array of numbers");
-  std::vector<double> out;
-  for (const auto& e : *a) {
-    auto v = e.value<double>();
-    if (!v || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*v))
-      throw bad_value(path(key), toml_text(n), "must be an array of finite numbers");
-    out.push_back(*v);
-  }
-  return out;
-}
-
-void KeyChecker::finish() const {
-  if (!table_) return;
-  for (auto&& [k, v] : *table_) {
-    const std::string key(k.str());
-    if (std::find(seen_.begin(), seen_.end(), key) == seen_.end())
-      throw bad_value(path(key), toml_text(&v), "unknown key");
-  }
-}
-
 // ------------------------------------------------------------ analytic ----
 namespace {
 
@@ -282,7 +209,7 @@ class AnalyticEvaluator final : public Evaluator {
 EvaluatorFactory analytic_factory(AnalyticOptions defaults, bool constrained_defaults) {
   return [defaults, constrained_defaults](const ObjectiveConfig& cfg) -> std::unique_ptr<Evaluator> {
     AnalyticOptions o = defaults;
-    KeyChecker& k = *cfg.keys;
+    TomlReader& k = *cfg.keys;
     const size_t n = cfg.variables.size();
     require(n >= 1, "variables", n, "an analytic objective needs at least one variable");
     for (const auto& v : cfg.variables)
@@ -376,7 +303,7 @@ void register_objective(ObjectiveEntry entry) {
 }
 
 std::unique_ptr<Evaluator> make_evaluator(ObjectiveConfig cfg) {
-  KeyChecker fallback(cfg.table, "objective");
+  TomlReader fallback(cfg.table, "", "objective");
   if (!cfg.keys) cfg.keys = &fallback;
   EvaluatorFactory factory;
   {

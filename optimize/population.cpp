@@ -300,9 +300,9 @@ std::vector<ActiveConstraint> active_constraints(const Study& s, const std::map<
     }
     const double g = r.value(x);
     if (g <= 1e-9 && g >= -scale)
-      out.push_back({r.text, fmt::format("design rule \"{}\" holds with equality (within a grid step): relaxing it "
+      out.push_back({r.name, fmt::format("design rule \"{}\"{} holds with equality (within a grid step): relaxing it "
                                          "may lower the objective",
-                                         r.text)});
+                                         r.text, r.name == r.text ? "" : " (" + r.name + ")")});
   }
   return out;
 }

@@ -54,6 +54,7 @@ class RuleParser {
     const double sign = (op[0] == '<') ? 1.0 : -1.0;
     LinearRule r;
     r.text = s_;
+    r.name = s_;
     for (auto& [n, c] : lhs.coef) r.coef[n] += sign * c;
     for (auto& [n, c] : rhs.coef) r.coef[n] -= sign * c;
     r.constant = sign * (lhs.constant - rhs.constant);
@@ -144,26 +145,38 @@ class RuleParser {
   size_t p_ = 0;
 };
 
-void check_sections(const toml::table& t, const std::vector<std::string>& allowed) {
-  for (auto&& [k, v] : t) {
-    const std::string key(k.str());
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      throw bad_value(key, toml_text(&v),
-                      fmt::format("unknown section (known: {})", fmt::join(allowed, ", ")));
-  }
-}
-
-const toml::table* sub_table(const toml::table& t, const std::string& key) {
-  const toml::node* n = t.get(key);
-  if (!n) return nullptr;
-  if (!n->is_table()) throw bad_value(key, toml_text(n), "must be a table");
-  return n->as_table();
-}
-
 }  // namespace
 
 LinearRule parse_linear_rule(const std::string& text, const std::vector<std::string>& names, const std::string& key) {
   return RuleParser(text, names, key).parse();
+}
+
+std::vector<LinearRule> merge_design_rules(const std::vector<NamedRule>& design, const std::vector<LinearRule>& study,
+                                           const std::vector<std::string>& names) {
+  std::vector<LinearRule> out;
+  for (const auto& d : design) {
+    LinearRule r = parse_linear_rule(d.expression, names, "design rule " + d.name);
+    r.name = d.name;
+    out.push_back(std::move(r));
+  }
+  const std::size_t n_design = out.size();
+  for (std::size_t i = 0; i < study.size(); ++i) {
+    const LinearRule& r = study[i];
+    std::size_t k = 0;
+    while (k < n_design && out[k].coef != r.coef) ++k;
+    if (k == n_design) {
+      out.push_back(r);
+      continue;
+    }
+    const double tol = 1e-12 * std::max(1.0, std::abs(out[k].constant));
+    if (r.constant < out[k].constant - tol)
+      throw bad_value(fmt::format("constraints.design_rules[{}]", i), "\"" + r.text + "\"",
+                      fmt::format("looser than the design rule \"{}\" ({}), which the design enforces anyway: "
+                                  "remove it (a study may only add or tighten rules)",
+                                  out[k].text, out[k].name));
+    if (r.constant > out[k].constant + tol) out[k] = r;  // tightened: the study's bound applies
+  }
+  return out;
 }
 
 // --------------------------------------------------------------- study ----
@@ -193,7 +206,7 @@ namespace {
 
 /// optimizer.population / generations / objectives / hv_reference: the
 /// pagmo rules, and the objectives checked against what the model reports.
-void resolve_population_settings(Study& s, KeyChecker& ok, const Evaluator& ev) {
+void resolve_population_settings(Study& s, TomlReader& ok, const Evaluator& ev) {
   auto& o = s.optimizer;
   const bool pagmo = is_pagmo_algorithm(o.algorithm);
   if (pagmo) {
@@ -259,14 +272,7 @@ void resolve_population_settings(Study& s, KeyChecker& ok, const Evaluator& ev) 
 }  // namespace
 
 Study load_study(const std::filesystem::path& file, const std::string& command) {
-  toml::table t;
-  try {
-    t = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}: {} (line {}, column {})", file.string(), e.description(),
-                                 e.source().begin.line, e.source().begin.column));
-  }
-  return parse_study(t, file, command);
+  return parse_study(parse_toml_file(file), file, command);
 }
 
 namespace {
@@ -293,201 +299,218 @@ void check_sweep_levels(const SweepSettings& sw, const std::vector<Variable>& de
 }
 }  // namespace
 
-Study parse_study(const toml::table& t, const std::filesystem::path& file, const std::string& command) {
-  Study s;
-  s.file = file;
-  s.command = command;
-  // "best" is what best.toml adds to the resolved study: a best.toml can be
-  // run again as a study (the [best] table is ignored).
-  check_sections(t, {"study", "objective", "variables", "constraints", "noise", "optimizer", "sweep", "best"});
+namespace {
 
-  KeyChecker st(sub_table(t, "study"), "study");
-  s.name = st.string("name", file.stem().string());
+/// [study]: name, objective, seed.
+void read_study_section(Study& s, TomlReader st) {
+  s.name = st.string("name", s.file.stem().string());
   s.objective = st.string("objective", "");
-  require(!s.objective.empty(), "study.objective", "(missing)", "every study names its objective");
+  st.require(!s.objective.empty(), "objective", "(missing)", "every study names its objective");
   const std::int64_t seed = st.integer("seed", 1);
-  require(seed >= 0, "study.seed", seed, "must be >= 0");
+  st.require(seed >= 0, "seed", seed, "must be >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
   st.string("description", "");
   st.string("file", "");  // written into best.toml's resolved study
   st.finish();
+}
 
-  if (const toml::table* o = sub_table(t, "objective")) s.objective_table = *o;
+/// One [variables.NAME] table.
+Variable read_variable(const std::string& name, TomlReader kc) {
+  Variable var;
+  var.name = name;
+  const auto lo = kc.number("lower"), hi = kc.number("upper");
+  kc.require(lo.has_value(), "lower", "(missing)", "every variable needs bounds");
+  kc.require(hi.has_value(), "upper", "(missing)", "every variable needs bounds");
+  var.lower = *lo;
+  var.upper = *hi;
+  kc.require(var.lower <= var.upper, "lower", var.lower, fmt::format("rule lower <= upper (upper = {})", var.upper));
+  var.start = kc.number("start");
+  var.step = kc.number("step", 0.0);
+  kc.require(var.step >= 0, "step", var.step, "must be >= 0 (0 = continuous)");
+  var.integer = kc.boolean("integer", false);
+  kc.finish();
+  const double g = var.grid();
+  if (g > 0) {
+    const double first = std::ceil(var.lower / g - 1e-9) * g;
+    kc.require(first <= var.upper + 1e-9 * std::max(1.0, std::abs(var.upper)), "step", g,
+               fmt::format("no grid point in [{}, {}]", var.lower, var.upper));
+  }
+  if (var.start)
+    kc.require(*var.start >= var.lower && *var.start <= var.upper, "start", *var.start,
+               fmt::format("infeasible start: outside [{}, {}]", var.lower, var.upper));
+  return var;
+}
 
-  // -- variables
-  // A sweep reads [variables] when the file declares it (a file may serve
-  // both commands): its levels must then lie inside the declared bounds.
-  const toml::table* vars = sub_table(t, "variables");
-  if (command == "optimize")
-    require(vars && !vars->empty(), "variables", "(none)", "an optimisation study declares at least one [variables.NAME]");
-  if (vars) {
-    for (auto&& [k, v] : *vars) {
-      Variable var;
-      var.name = std::string(k.str());
-      const std::string p = "variables." + var.name;
-      if (!v.is_table()) throw bad_value(p, toml_text(&v), "must be a table {lower, upper, ...}");
-      KeyChecker kc(v.as_table(), p);
-      auto lo = kc.number("lower"), hi = kc.number("upper");
-      require(lo.has_value(), p + ".lower", "(missing)", "every variable needs bounds");
-      require(hi.has_value(), p + ".upper", "(missing)", "every variable needs bounds");
-      var.lower = *lo;
-      var.upper = *hi;
-      require(var.lower <= var.upper, p + ".lower", var.lower, fmt::format("rule lower <= upper (upper = {})", var.upper));
-      var.start = kc.number("start");
-      var.step = kc.number("step", 0.0);
-      require(var.step >= 0, p + ".step", var.step, "must be >= 0 (0 = continuous)");
-      var.integer = kc.boolean("integer", false);
-      kc.finish();
-      const double g = var.grid();
-      if (g > 0) {
-        const double first = std::ceil(var.lower / g - 1e-9) * g;
-        require(first <= var.upper + 1e-9 * std::max(1.0, std::abs(var.upper)), p + ".step", g,
-                fmt::format("no grid point in [{}, {}]", var.lower, var.upper));
-      }
-      if (var.start)
-        require(*var.start >= var.lower && *var.start <= var.upper, p + ".start", *var.start,
-                fmt::format("infeasible start: outside [{}, {}]", var.lower, var.upper));
-      s.variables.push_back(var);
+/// [variables]: a sweep reads it when the file declares it (a file may
+/// serve both commands): its levels must then lie inside the declared bounds.
+void read_variables(Study& s, TomlReader vars) {
+  if (s.command == "optimize")
+    vars.require(vars.present() && !vars.table()->empty(), "", "(none)",
+                 "an optimisation study declares at least one [variables.NAME]");
+  if (!vars.present()) return;
+  for (auto&& [k, v] : *vars.table()) {
+    const std::string name(k.str());
+    if (!v.is_table()) throw vars.error(name, toml_text(&v), "must be a table {lower, upper, ...}");
+    s.variables.push_back(read_variable(name, vars.table(name)));
+  }
+}
+
+/// [sweep]: mode, base values and levels.
+void read_sweep(Study& s, TomlReader kc) {
+  if (!kc.present()) return;
+  s.sweep.mode = kc.string("mode", "oat");
+  kc.require(s.sweep.mode == "oat" || s.sweep.mode == "factorial", "mode", s.sweep.mode,
+             "must be \"oat\" or \"factorial\"");
+  TomlReader bk = kc.table("base");
+  if (bk.present())
+    for (auto&& [k, v] : *bk.table()) s.sweep.base[std::string(k.str())] = bk.required_number(std::string(k.str()));
+  TomlReader lk = kc.table("levels");
+  if (lk.present())
+    for (auto&& [k, v] : *lk.table()) {
+      const std::string n(k.str());
+      auto vals = lk.numbers(n, {});
+      lk.require(!vals.empty(), n, "[]", "needs at least one level");
+      s.sweep.levels.emplace_back(n, vals);
+    }
+  kc.finish();
+}
+
+/// A sweep's variables: one per factor, spanning its levels and base value.
+void sweep_variables(Study& s) {
+  const std::vector<Variable> declared = std::move(s.variables);
+  s.variables.clear();
+  require(!s.sweep.levels.empty(), "sweep.levels", "(none)", "a sweep study declares [sweep.levels]");
+  check_sweep_levels(s.sweep, declared);
+  if (s.sweep.mode == "oat")
+    for (const auto& [n, vals] : s.sweep.levels)
+      require(s.sweep.base.count(n) == 1, "sweep.base." + n, "(missing)",
+              "one-factor-at-a-time needs a base value for every factor");
+  for (const auto& [n, v] : s.sweep.base) {
+    bool found = false;
+    for (const auto& [m, vals] : s.sweep.levels) found |= (m == n);
+    if (!found) {
+      // A base value for a variable held constant: a variable with one level.
+      s.sweep.levels.emplace_back(n, std::vector<double>{v});
     }
   }
+  for (const auto& [n, vals] : s.sweep.levels) {
+    Variable var;
+    var.name = n;
+    var.lower = *std::min_element(vals.begin(), vals.end());
+    var.upper = *std::max_element(vals.begin(), vals.end());
+    if (s.sweep.base.count(n)) {
+      var.lower = std::min(var.lower, s.sweep.base[n]);
+      var.upper = std::max(var.upper, s.sweep.base[n]);
+    }
+    s.variables.push_back(var);
+  }
+}
 
-  // -- sweep
-  if (const toml::table* sw = sub_table(t, "sweep")) {
-    KeyChecker kc(sw, "sweep");
-    s.sweep.mode = kc.string("mode", "oat");
-    require(s.sweep.mode == "oat" || s.sweep.mode == "factorial", "sweep.mode", s.sweep.mode, "must be \"oat\" or \"factorial\"");
-    if (const toml::node* b = kc.get("base")) {
-      if (!b->is_table()) throw bad_value("sweep.base", "?", "must be a table {NAME = value}");
-      KeyChecker bk(b->as_table(), "sweep.base");
-      for (auto&& [k, v] : *b->as_table()) s.sweep.base[std::string(k.str())] = *bk.number(std::string(k.str()));
-    }
-    if (const toml::node* l = kc.get("levels")) {
-      if (!l->is_table()) throw bad_value("sweep.levels", "?", "must be a table {NAME = [values]}");
-      KeyChecker lk(l->as_table(), "sweep.levels");
-      for (auto&& [k, v] : *l->as_table()) {
-        const std::string n(k.str());
-        auto vals = lk.numbers(n, {});
-        require(!vals.empty(), "sweep.levels." + n, "[]", "needs at least one level");
-        s.sweep.levels.emplace_back(n, vals);
-      }
-    }
-    kc.finish();
-  }
-  if (command == "sweep") {
-    const std::vector<Variable> declared = std::move(s.variables);
-    s.variables.clear();
-    require(!s.sweep.levels.empty(), "sweep.levels", "(none)", "a sweep study declares [sweep.levels]");
-    check_sweep_levels(s.sweep, declared);
-    if (s.sweep.mode == "oat")
-      for (const auto& [n, vals] : s.sweep.levels)
-        require(s.sweep.base.count(n) == 1, "sweep.base." + n, "(missing)", "one-factor-at-a-time needs a base value for every factor");
-    for (const auto& [n, v] : s.sweep.base) {
-      bool found = false;
-      for (const auto& [m, vals] : s.sweep.levels) found |= (m == n);
-      if (!found) {
-        // A base value for a variable held constant: a variable with one level.
-        s.sweep.levels.emplace_back(n, std::vector<double>{v});
-      }
-    }
-    for (const auto& [n, vals] : s.sweep.levels) {
-      Variable var;
-      var.name = n;
-      var.lower = *std::min_element(vals.begin(), vals.end());
-      var.upper = *std::max_element(vals.begin(), vals.end());
-      if (s.sweep.base.count(n)) {
-        var.lower = std::min(var.lower, s.sweep.base[n]);
-        var.upper = std::max(var.upper, s.sweep.base[n]);
-      }
-      s.variables.push_back(var);
-    }
-  }
-
-  // -- constraints
-  KeyChecker ck(sub_table(t, "constraints"), "constraints");
-  if (const toml::node* dr = ck.get("design_rules")) {
-    const toml::array* a = dr->as_array();
-    if (!a) throw bad_value("constraints.design_rules", "?", "must be an array of strings like \"a0 >= b0\"");
-    int i = 0;
-    for (const auto& e : *a) {
-      const std::string key = fmt::format("constraints.design_rules[{}]", i++);
-      auto str = e.value<std::string>();
-      if (!str || !e.is_string()) throw bad_value(key, "?", "must be a string like \"a0 >= b0\"");
-      s.rules.push_back(parse_linear_rule(*str, s.variable_names(), key));
-    }
-  }
+/// [constraints]: the study's design rules and the model constraints.
+void read_constraints(Study& s, TomlReader ck) {
+  const auto rules = ck.strings("design_rules", {});
+  for (std::size_t i = 0; i < rules.size(); ++i)
+    s.rules.push_back(parse_linear_rule(rules[i], s.variable_names(), ck.path(fmt::format("design_rules[{}]", i))));
   s.throughput_constraint = ck.boolean("throughput", true);
-  s.throughput_tol = ck.number("throughput_tol", 0.02);
-  require(s.throughput_tol >= 0 && s.throughput_tol < 1, "constraints.throughput_tol", s.throughput_tol, "must be in [0, 1)");
+  s.throughput_tol = ck.number("throughput_tol", 0.02, Range::half_open(0, 1));
   s.blockage_constraint = ck.boolean("blockage", false);
-  s.blockage_tol = ck.number("blockage_tol", s.throughput_tol);
-  require(s.blockage_tol >= 0 && s.blockage_tol < 1, "constraints.blockage_tol", s.blockage_tol, "must be in [0, 1)");
+  s.blockage_tol = ck.number("blockage_tol", s.throughput_tol, Range::half_open(0, 1));
   ck.finish();
+}
 
-  // -- noise
-  KeyChecker nk(sub_table(t, "noise"), "noise");
-  s.noise.replicates = static_cast<int>(nk.integer("replicates", 1));
-  require(s.noise.replicates >= 1 && s.noise.replicates <= 1000, "noise.replicates", s.noise.replicates, "must be in [1, 1000]");
-  s.noise.sigma = nk.number("sigma");
-  if (s.noise.sigma) require(*s.noise.sigma >= 0, "noise.sigma", *s.noise.sigma, "must be >= 0");
-  s.noise.k_sigma = nk.number("k_sigma", 2.0);
-  require(s.noise.k_sigma >= 0, "noise.k_sigma", s.noise.k_sigma, "must be >= 0");
-  s.noise.ftol_sigma = nk.number("ftol_sigma", 1.0);
-  require(s.noise.ftol_sigma >= 0, "noise.ftol_sigma", s.noise.ftol_sigma, "must be >= 0");
-  s.noise.reevaluate_top = static_cast<int>(nk.integer("reevaluate_top", 3));
-  require(s.noise.reevaluate_top >= 0, "noise.reevaluate_top", s.noise.reevaluate_top, "must be >= 0");
-  s.noise.reevaluate_replicates = static_cast<int>(nk.integer("reevaluate_replicates", 0));
-  require(s.noise.reevaluate_replicates >= 0, "noise.reevaluate_replicates", s.noise.reevaluate_replicates, "must be >= 0");
+/// [noise]: replicates and the noise model of the ranking.
+void read_noise(NoiseSettings& n, TomlReader nk) {
+  n.replicates = static_cast<int>(nk.integer("replicates", 1));
+  nk.require(n.replicates >= 1 && n.replicates <= 1000, "replicates", n.replicates, "must lie in [1, 1000]");
+  n.sigma = nk.number("sigma");
+  if (n.sigma) nk.require(*n.sigma >= 0, "sigma", *n.sigma, "must be >= 0");
+  n.k_sigma = nk.number("k_sigma", 2.0, Range::non_negative());
+  n.ftol_sigma = nk.number("ftol_sigma", 1.0, Range::non_negative());
+  n.reevaluate_top = static_cast<int>(nk.integer("reevaluate_top", 3));
+  nk.require(n.reevaluate_top >= 0, "reevaluate_top", n.reevaluate_top, "must be >= 0");
+  n.reevaluate_replicates = static_cast<int>(nk.integer("reevaluate_replicates", 0));
+  nk.require(n.reevaluate_replicates >= 0, "reevaluate_replicates", n.reevaluate_replicates, "must be >= 0");
   nk.finish();
+}
 
-  // -- optimizer
-  KeyChecker ok(sub_table(t, "optimizer"), "optimizer");
-  auto& o = s.optimizer;
+/// [optimizer]: the algorithm and its stopping rules (the population
+/// settings are read once the model is known: resolve_population_settings).
+void read_optimizer(OptimizerSettings& o, TomlReader& ok) {
   const auto& algs = known_algorithms();
   o.algorithm = ok.string("algorithm", o.algorithm);
-  require(std::find(algs.begin(), algs.end(), o.algorithm) != algs.end(), "optimizer.algorithm", o.algorithm,
-          fmt::format("unknown algorithm (known: {})", fmt::join(algs, ", ")));
+  ok.require(std::find(algs.begin(), algs.end(), o.algorithm) != algs.end(), "algorithm", o.algorithm,
+             fmt::format("unknown algorithm (known: {})", fmt::join(algs, ", ")));
   o.local_algorithm = ok.string("local_algorithm", o.local_algorithm);
-  require(o.local_algorithm.rfind("LN_", 0) == 0 && std::find(algs.begin(), algs.end(), o.local_algorithm) != algs.end(),
-          "optimizer.local_algorithm", o.local_algorithm, "must be a local derivative-free algorithm (LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD)");
+  ok.require(o.local_algorithm.rfind("LN_", 0) == 0 && std::find(algs.begin(), algs.end(), o.local_algorithm) != algs.end(),
+             "local_algorithm", o.local_algorithm,
+             "must be a local derivative-free algorithm (LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD)");
   o.polish = ok.boolean("polish", o.polish);
-  o.polish_fraction = ok.number("polish_fraction", o.polish_fraction);
-  require(o.polish_fraction > 0 && o.polish_fraction < 1, "optimizer.polish_fraction", o.polish_fraction, "must be in (0, 1)");
+  o.polish_fraction = ok.number("polish_fraction", o.polish_fraction, Range{0, 1, true, true, ""});
   o.constraint_handling = ok.string("constraint_handling", o.constraint_handling);
-  require(o.constraint_handling == "auto" || o.constraint_handling == "auglag" || o.constraint_handling == "penalty",
-          "optimizer.constraint_handling", o.constraint_handling, "must be \"auto\", \"auglag\" or \"penalty\"");
-  o.penalty_weight = ok.number("penalty_weight", o.penalty_weight);
-  require(o.penalty_weight > 0, "optimizer.penalty_weight", o.penalty_weight, "must be > 0");
+  ok.require(o.constraint_handling == "auto" || o.constraint_handling == "auglag" || o.constraint_handling == "penalty",
+             "constraint_handling", o.constraint_handling, "must be \"auto\", \"auglag\" or \"penalty\"");
+  o.penalty_weight = ok.number("penalty_weight", o.penalty_weight, Range::positive());
   o.max_evals = static_cast<int>(ok.integer("max_evals", o.max_evals));
-  require(o.max_evals >= 1, "optimizer.max_evals", o.max_evals, "must be >= 1");
+  ok.require(o.max_evals >= 1, "max_evals", o.max_evals, "must be >= 1");
   o.max_time_s = ok.number("max_time_s", o.max_time_s);
-  require(o.max_time_s >= 0, "optimizer.max_time_s", o.max_time_s, "must be >= 0 (0 = no limit)");
-  o.xtol_rel = ok.number("xtol_rel", o.xtol_rel);
-  o.ftol_rel = ok.number("ftol_rel", o.ftol_rel);
-  o.ftol_abs = ok.number("ftol_abs", o.ftol_abs);
-  require(o.xtol_rel >= 0 && o.ftol_rel >= 0 && o.ftol_abs >= 0, "optimizer.xtol_rel/ftol_rel/ftol_abs",
-          fmt::format("{}/{}/{}", o.xtol_rel, o.ftol_rel, o.ftol_abs), "must be >= 0");
+  ok.require(o.max_time_s >= 0, "max_time_s", o.max_time_s, "must be >= 0 (0 = no limit)");
+  o.xtol_rel = ok.number("xtol_rel", o.xtol_rel, Range::non_negative());
+  o.ftol_rel = ok.number("ftol_rel", o.ftol_rel, Range::non_negative());
+  o.ftol_abs = ok.number("ftol_abs", o.ftol_abs, Range::non_negative());
   o.initial_step = ok.number("initial_step", o.initial_step);
-  require(o.initial_step > 0 && o.initial_step <= 1, "optimizer.initial_step", o.initial_step, "fraction of the range, in (0, 1]");
+  ok.require(o.initial_step > 0 && o.initial_step <= 1, "initial_step", o.initial_step,
+             "fraction of the range, must lie in (0, 1]");
   o.population = static_cast<int>(ok.integer("population", 0));
-  require(o.population >= 0, "optimizer.population", o.population, "must be >= 0");
+  ok.require(o.population >= 0, "population", o.population, "must be >= 0");
+}
 
-  // The study's own sanity: the objective and its keys, allowed variables.
-  const auto ev = make_study_evaluator(s);
-  if (s.blockage_constraint && !ev->has_blockage())
-    throw bad_value("constraints.blockage", "true",
-                    fmt::format("objective {} does not report blockage (the chute objectives do)", s.objective));
-  if (command == "optimize") {
-    resolve_population_settings(s, ok, *ev);
-  } else {
-    for (const char* k : {"generations", "objectives", "hv_reference"}) (void)ok.get(k);  // a file may serve both commands
-  }
-  ok.finish();
-  if (command == "optimize") (void)start_point(s);
+/// Reads every section of a study table; the evaluator checks come after.
+Study read_study(const toml::table& t, const std::filesystem::path& file, const std::string& command) {
+  Study s;
+  s.file = file;
+  s.command = command;
+  TomlReader root(&t, file.string());
+  // "best" is what best.toml adds to the resolved study: a best.toml can be
+  // run again as a study (the [best] table is ignored).
+  root.expect_keys({"study", "objective", "variables", "constraints", "noise", "optimizer", "sweep", "best"});
+  read_study_section(s, root.table("study"));
+  if (const TomlReader o = root.table("objective"); o.present()) s.objective_table = *o.table();
+  read_variables(s, root.table("variables"));
+  read_sweep(s, root.table("sweep"));
+  if (command == "sweep") sweep_variables(s);
+  read_constraints(s, root.table("constraints"));
+  read_noise(s.noise, root.table("noise"));
+  (void)root.table("best");
   return s;
 }
 
+}  // namespace
+
+Study parse_study(const toml::table& t, const std::filesystem::path& file, const std::string& command) {
+  return in_file(file.string(), [&] {
+    Study s = read_study(t, file, command);
+    TomlReader root(&t, file.string());
+    TomlReader ok = root.table("optimizer");
+    read_optimizer(s.optimizer, ok);
+    // The study's own sanity: the objective and its keys, allowed variables.
+    const auto ev = make_study_evaluator(s);
+    s.rules = merge_design_rules(ev->design_rules(s.variable_names()), s.rules, s.variable_names());
+    if (s.blockage_constraint && !ev->has_blockage())
+      throw bad_value("constraints.blockage", "true",
+                      fmt::format("objective {} does not report blockage (the chute objectives do)", s.objective));
+    if (command == "optimize") {
+      resolve_population_settings(s, ok, *ev);
+    } else {
+      for (const char* k : {"generations", "objectives", "hv_reference"}) (void)ok.get(k);  // a file may serve both commands
+    }
+    ok.finish();
+    if (command == "optimize") (void)start_point(s);
+    return s;
+  });
+}
+
 std::unique_ptr<Evaluator> make_study_evaluator(const Study& s) {
-  KeyChecker kc(&s.objective_table, "objective");
+  TomlReader kc(&s.objective_table, s.file.string(), "objective");
   ObjectiveConfig cfg;
   cfg.name = s.objective;
   cfg.table = &s.objective_table;

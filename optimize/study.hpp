@@ -7,7 +7,8 @@
 //   [objective]   options of the evaluator (see its factory)
 //   [variables.NAME]  lower, upper (required), start, step (manufacturing
 //                 grid, 0 = continuous), integer (false)      -- optimize
-//   [constraints] design_rules = ["a0 >= b0", "c0 >= 2*a0 + 1"],
+//   [constraints] design_rules = ["c0 >= 2*a0 + 1"] (added to the model's
+//                 own design rules: merge_design_rules),
 //                 throughput = true, throughput_tol = 0.02,
 //                 blockage = false, blockage_tol (= throughput_tol)
 //   [noise]       replicates (1), sigma (estimated if absent), k_sigma (2),
@@ -49,6 +50,7 @@ struct Variable {
 /// Strict inequalities ("b0 < 3") are enforced in their closure (b0 <= 3).
 struct LinearRule {
   std::string text;
+  std::string name;  ///< what reports call it: the text, or the design's name for a design rule
   std::map<std::string, double> coef;
   double constant = 0;
   double value(const std::map<std::string, double>& x) const;  ///< <= 0 when satisfied
@@ -57,6 +59,15 @@ struct LinearRule {
 /// Parses "a0 >= b0", "2*a0 - b0 <= 3.5", "c0 > 1.5 a0"; `key` names the
 /// study key for errors.  Every identifier must be in `names`.
 LinearRule parse_linear_rule(const std::string& text, const std::vector<std::string>& names, const std::string& key);
+
+/// The rules a study enforces: the model's design rules (Evaluator::
+/// design_rules, in their order), then the study's own.  A study rule with
+/// the same coefficients as a design rule restates it: equal, it is dropped
+/// (harmless); tighter (say "c0 >= 2*a0 + 1" for the design's "c0 > 2*a0"),
+/// it takes the design rule's place; looser, it is an InputError naming
+/// both.  `study` holds constraints.design_rules in file order.
+std::vector<LinearRule> merge_design_rules(const std::vector<NamedRule>& design, const std::vector<LinearRule>& study,
+                                           const std::vector<std::string>& names);
 
 struct NoiseSettings {
   int replicates = 1;

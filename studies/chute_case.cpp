@@ -156,7 +156,7 @@ nlohmann::json fidelity_to_json(const FidelitySettings& f) {
   return j;
 }
 
-FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level) {
+FidelitySpec read_fidelity(TomlReader& k, Scenario s, Fidelity level) {
   FidelitySpec spec;
   spec.scenario = s;
   spec.level = level;

@@ -38,8 +38,8 @@
 #include "design/design.hpp"
 #include "mesher/wall_mesh.hpp"
 
-namespace bionicwear::opt {
-class KeyChecker;
+namespace bionicwear {
+class TomlReader;
 }
 
 namespace bionicwear::studies {
@@ -133,7 +133,7 @@ struct FidelitySpec {
 /// slice_width_mm, dt_s, max_edge_mm, chord_error_mm, series_every_s,
 /// skin_mm, wall_skin_mm; docs/studies.md) over the level's defaults.  Giving window_s
 /// without steady = "auto" fixes the window.  Range errors name the key.
-FidelitySpec read_fidelity(opt::KeyChecker& k, Scenario s, Fidelity level);
+FidelitySpec read_fidelity(TomlReader& k, Scenario s, Fidelity level);
 /// Every field, for provenance and cache keys.
 nlohmann::json fidelity_to_json(const FidelitySettings& f);
 

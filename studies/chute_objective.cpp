@@ -27,16 +27,16 @@ struct NamedPoint {
 
 /// [[objective.operating]]: each entry a name and the keys of a study
 /// file's [operating] table over the scenario's defaults; none: empty.
-std::vector<NamedPoint> read_operating_points(opt::KeyChecker& k, Scenario scenario) {
+std::vector<NamedPoint> read_operating_points(TomlReader& k, Scenario scenario) {
   std::vector<NamedPoint> out;
   const toml::node* n = k.get("operating");
   if (!n) return out;
   const toml::array* a = n->as_array();
   if (!a || a->empty() || !a->is_array_of_tables())
-    throw bad_value(k.path("operating"), opt::toml_text(n),
+    throw bad_value(k.path("operating"), toml_text(n),
                     "must be a non-empty array of tables: [[objective.operating]] name = \"...\" and operating keys");
   for (std::size_t i = 0; i < a->size(); ++i) {
-    opt::KeyChecker pk((*a)[i].as_table(), fmt::format("{}[{}]", k.path("operating"), i));
+    TomlReader pk((*a)[i].as_table(), k.file(), fmt::format("{}[{}]", k.path("operating"), i));
     NamedPoint p{pk.string("name", ""), scenario == Scenario::s3_loading ? s3_operating_point() : s4_operating_point()};
     require(!p.name.empty(), pk.path("name"), "(missing)", "every operating point needs a name");
     for (const auto& q : out)
@@ -61,7 +61,7 @@ double point_number(const opt::Evaluation& e, std::size_t i, const char* field) 
 class ChuteEvaluator : public opt::Evaluator {
  public:
   ChuteEvaluator(bool abrasive, const opt::ObjectiveConfig& cfg) : abrasive_(abrasive) {
-    opt::KeyChecker& k = *cfg.keys;
+    TomlReader& k = *cfg.keys;
     const fs::path designs = fs::path(BIONICWEAR_DESIGNS_DIR);
     auto resolve = [&](const std::string& key, const std::string& fallback) {
       const std::string v = k.string(key, "");
@@ -131,6 +131,13 @@ class ChuteEvaluator : public opt::Evaluator {
     return opt::aggregate_values(ratios, agg_, true);
   }
   bool needs_feasible_design() const override { return true; }
+  /// The base design's texture rules over the study's variables: the
+  /// design states them, the study only adds its own.
+  std::vector<opt::NamedRule> design_rules(const std::vector<std::string>& variables) const override {
+    std::vector<opt::NamedRule> out;
+    for (const auto& r : design::texture_rules(base_.texture, variables)) out.push_back({r.name, r.expression});
+    return out;
+  }
   /// Objectives for pagmo:nsga2 besides "wear" and "throughput_ratio":
   /// hold-up (window mean mass in the chute, kg, full width) and the speed
   /// at the exit of the curved zone (m/s), read from the case's numbers.
@@ -177,7 +184,7 @@ class ChuteEvaluator : public opt::Evaluator {
   bool is_life() const { return metric_ == "life_hours" || metric_ == "life_wear_m3"; }
 
   /// [[objective.operating]], aggregate and the study's blockage switch.
-  void read_robust_keys(opt::KeyChecker& k, const opt::ObjectiveConfig& cfg) {
+  void read_robust_keys(TomlReader& k, const opt::ObjectiveConfig& cfg) {
     points_ = read_operating_points(k, op_.scenario);
     const std::string agg = k.string("aggregate", "");
     if (!agg.empty()) {
@@ -205,7 +212,7 @@ class ChuteEvaluator : public opt::Evaluator {
 
   /// The service-life keys of [objective] (docs/life.md): a life metric
   /// runs each candidate's whole life (epochs of worn geometry).
-  void read_life_keys(opt::KeyChecker& k) {
+  void read_life_keys(TomlReader& k) {
     liner_m_ = k.number("liner_thickness_mm", 6.0) * 1e-3;
     life_.max_depth_step_fraction = k.number("max_depth_step_fraction", life_.max_depth_step_fraction);
     life_.smooth_step_length_m = k.number("smooth_step_length_mm", 4.0) * 1e-3;

@@ -33,7 +33,7 @@ constexpr double kHour = 3600.0;
 // ---------------------------------------------------------------- parsing --
 
 WallMaterial read_material(const toml::table* t, const std::string& name, const WallMaterial& base) {
-  opt::KeyChecker k(t, "materials." + name);
+  TomlReader k(t, "", "materials." + name);
   WallMaterial m = base;
   m.name = name;
   m.alpha_m2_n = k.number("alpha_m2_N", m.alpha_m2_n);
@@ -52,7 +52,7 @@ WallMaterial read_material(const toml::table* t, const std::string& name, const 
 }
 
 LifeSettings read_life(const toml::table* t) {
-  opt::KeyChecker k(t, "life");
+  TomlReader k(t, "", "life");
   LifeSettings l;
   l.max_depth_step_fraction = k.number("max_depth_step_fraction", l.max_depth_step_fraction);
   l.smooth_step_length_m = k.number("smooth_step_length_mm", l.smooth_step_length_m * 1e3) * 1e-3;
@@ -386,17 +386,17 @@ LifeSpec life_from_toml_text(const std::string& text, const fs::path& base, cons
   if (s.study.kind != StudyKind::compare)
     throw bad_value("study.kind", s.study.resolved.value("kind", std::string()),
                     "a life study compares designs (kind = \"compare\")");
-  const toml::table root = toml::parse(text, source);
+  const toml::table root = parse_toml_text(text, source);
   s.life = read_life(root["life"].as_table());
   const OperatingPoint& op = s.study.op;
   s.plate = {"plate", op.alpha_m2_n, op.eps_c_j_kg, op.eps_d_j_kg, op.steel_density};
   std::map<std::string, WallMaterial> materials;
   if (const toml::node* mn = root.get("materials")) {
     const toml::table* mt = mn->as_table();
-    if (!mt) throw bad_value("materials", opt::toml_text(mn), "must be a table of [materials.NAME] tables");
+    if (!mt) throw bad_value("materials", toml_text(mn), "must be a table of [materials.NAME] tables");
     for (auto&& [k, v] : *mt) {
       const std::string name(k.str());
-      if (!v.is_table()) throw bad_value("materials." + name, opt::toml_text(&v), "must be a table");
+      if (!v.is_table()) throw bad_value("materials." + name, toml_text(&v), "must be a table");
       materials[name] = read_material(v.as_table(), name, s.plate);
     }
   }
@@ -449,7 +449,7 @@ LifeSpec load_life_study(const fs::path& path, const std::optional<Fidelity>& fi
   if (!in) throw bad_value("study", "'" + path.string() + "'", "file not found or unreadable");
   std::stringstream ss;
   ss << in.rdbuf();
-  return life_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override);
+  return in_file(path.string(), [&] { return life_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override); });
 }
 
 // ------------------------------------------------------------------ chain --

@@ -13,7 +13,7 @@ namespace bionicwear::studies {
 
 namespace {
 /// The particle size distribution: radii_mm and mass_fractions.
-void read_sizes(opt::KeyChecker& k, OperatingPoint& op) {
+void read_sizes(TomlReader& k, OperatingPoint& op) {
   std::vector<double> radii_mm;
   for (double r : op.radii_m) radii_mm.push_back(r * 1e3);
   const auto radii = k.numbers("radii_mm", radii_mm);
@@ -42,7 +42,7 @@ void read_sizes(opt::KeyChecker& k, OperatingPoint& op) {
 }
 }  // namespace
 
-void read_operating_point(opt::KeyChecker& k, Scenario scenario, OperatingPoint& op) {
+void read_operating_point(TomlReader& k, Scenario scenario, OperatingPoint& op) {
   op.feed_kg_s = k.number("feed_kg_s", op.feed_kg_s);
   auto v = k.numbers("inlet_velocity_m_s", {op.inlet_vx_m_s, op.inlet_vz_m_s});
   if (v.size() != 2) throw bad_value(k.path("inlet_velocity_m_s"), v.size(), "needs [horizontal, vertical] in m/s");

@@ -20,7 +20,7 @@ namespace bionicwear::studies {
 /// the key by the checker's prefix (operating.feed_kg_s,
 /// objective.operating[1].feed_kg_s).  Does not call k.finish(): a caller
 /// may read keys of its own from the same table.
-void read_operating_point(opt::KeyChecker& k, Scenario scenario, OperatingPoint& op);
+void read_operating_point(TomlReader& k, Scenario scenario, OperatingPoint& op);
 /// Every field (provenance, cache keys).
 nlohmann::json operating_point_to_json(const OperatingPoint& op);
 

@@ -36,7 +36,6 @@
 
 namespace bionicwear::studies {
 namespace fs = std::filesystem;
-using opt::KeyChecker;
 
 std::optional<double> thesis_reduction_percent(const std::string& n) {
   static const std::map<std::string, double> table = {
@@ -127,24 +126,18 @@ FidelitySettings resolve_fidelity(const StudySpec& s, Fidelity level, const desi
 StudySpec study_from_toml_text(const std::string& text, const fs::path& base, const std::string& source,
                                const std::optional<Fidelity>& fidelity_override,
                                const std::vector<std::string>& extra_sections) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}: TOML parse error at line {}: {}", source, e.source().begin.line,
-                                 e.description()));
-  }
+  toml::table root = parse_toml_text(text, source);
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
     const bool extra = std::find(extra_sections.begin(), extra_sections.end(), key) != extra_sections.end();
     if (key != "study" && key != "operating" && key != "fidelity" && !extra) {
       std::string known = "study, operating, fidelity";
       for (const auto& e : extra_sections) known += ", " + e;
-      throw bad_value(std::string(key), opt::toml_text(&v), "unknown section (known: " + known + ")");
+      throw bad_value(std::string(key), toml_text(&v), "unknown section (known: " + known + ")");
     }
   }
   StudySpec s;
-  KeyChecker st(root["study"].as_table(), "study");
+  TomlReader st(root["study"].as_table(), source, "study");
   s.name = st.string("name", fs::path(source).stem().string());
   s.scenario = scenario_from_string("study.scenario", st.string("scenario", "s3"));
   const std::string kind = st.string("kind", "compare");
@@ -158,10 +151,10 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   s.smooth = read_design(base, smooth, "study.smooth", s.scenario);
   if (const toml::node* n = st.get("designs")) {
     const toml::array* a = n->as_array();
-    if (!a) throw bad_value("study.designs", opt::toml_text(n), "must be an array of design file paths");
+    if (!a) throw bad_value("study.designs", toml_text(n), "must be an array of design file paths");
     for (size_t i = 0; i < a->size(); ++i) {
       auto p = (*a)[i].value<std::string>();
-      if (!p) throw bad_value(fmt::format("study.designs[{}]", i), opt::toml_text(&(*a)[i]), "must be a path string");
+      if (!p) throw bad_value(fmt::format("study.designs[{}]", i), toml_text(&(*a)[i]), "must be a path string");
       s.designs.push_back(read_design(base, *p, fmt::format("study.designs[{}]", i), s.scenario));
     }
   }
@@ -178,7 +171,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   s.fidelity = fidelity_override ? *fidelity_override : file_level;
   if (const toml::node* n = st.get("fidelities")) {
     const toml::array* a = n->as_array();
-    if (!a) throw bad_value("study.fidelities", opt::toml_text(n), "must be an array such as [\"fast\", \"slice\"]");
+    if (!a) throw bad_value("study.fidelities", toml_text(n), "must be an array such as [\"fast\", \"slice\"]");
     for (auto& e : *a) s.fidelities.push_back(fidelity_from_string("study.fidelities", e.value_or(std::string())));
   }
   if (s.kind == StudyKind::validation && s.fidelities.size() < 2)
@@ -194,7 +187,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   st.finish();
 
   OperatingPoint& op = s.op;
-  KeyChecker ok(root["operating"].as_table(), "operating");
+  TomlReader ok(root["operating"].as_table(), source, "operating");
   read_operating_point(ok, s.scenario, op);
   ok.finish();
 
@@ -202,7 +195,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
     for (auto&& [k, node] : *ft) {
       const std::string level(k.str());
       const Fidelity f = fidelity_from_string("fidelity." + level, level);
-      KeyChecker fk(node.as_table(), "fidelity." + level);
+      TomlReader fk(node.as_table(), source, "fidelity." + level);
       FidelitySpec spec = read_fidelity(fk, s.scenario, f);
       fk.finish();
       s.fidelity_overrides[f] = spec;
@@ -232,7 +225,7 @@ StudySpec load_study(const fs::path& path, const std::optional<Fidelity>& fideli
   if (!in) throw bad_value("study", "'" + path.string() + "'", "file not found or unreadable");
   std::stringstream ss;
   ss << in.rdbuf();
-  return study_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override);
+  return in_file(path.string(), [&] { return study_from_toml_text(ss.str(), path.parent_path(), path.string(), fidelity_override); });
 }
 
 int study_jobs(int requested, int cases) {

@@ -230,14 +230,14 @@ TEST(DesignFile, ShippedDesignsLoadAndBuild) {
 
 TEST(DesignFile, UnknownKeysAndBadValuesAreNamed) {
   EXPECT_NE(message_of([] { design_from_toml_text("[texture]\nmodel = \"abrasive\"\na1 = 3\n", "x.toml"); })
-                .find("unknown key 'texture.a1'"),
+                .find("x.toml: texture.a1 = 3: unknown key"),
             std::string::npos);
-  EXPECT_NE(message_of([] { design_from_toml_text("colour = 1\n", "x.toml"); }).find("unknown key 'colour'"),
+  EXPECT_NE(message_of([] { design_from_toml_text("colour = 1\n", "x.toml"); }).find("x.toml: colour = 1: unknown key"),
             std::string::npos);
   EXPECT_NE(message_of([] { design_from_toml_text("[chute]\nkind = \"spiral\"\n", "x.toml"); }).find("chute.kind"),
             std::string::npos);
   EXPECT_NE(message_of([] { design_from_toml_text("[texture]\nmodel = \"erosive\"\na0 = 3\n", "x.toml"); })
-                .find("unknown key 'texture.a0'"),
+                .find("x.toml: texture.a0 = 3: unknown key"),
             std::string::npos);
   EXPECT_NE(message_of([] { design_from_toml_text("[chute\n", "x.toml"); }).find("x.toml:1"), std::string::npos);
   EXPECT_NE(message_of([] { load_design(designs() / "no_such.toml"); }).find("no_such.toml"), std::string::npos);
@@ -282,4 +282,61 @@ TEST(Preview, WritesPng) {
   EXPECT_EQ(std::string(sig, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   f.close();
   std::filesystem::remove(path);
+}
+
+// The rules texture_rules() exports mean what validate() checks: over a grid
+// of candidates (overlap checks off), validate() passes exactly when every
+// exported rule holds.
+TEST(Rules, ExportedRulesAgreeWithValidate) {
+  auto agree = [](DesignParams p, const std::vector<std::string>& vars, const std::vector<double>& values) {
+    p.texture.allow_overlap = true;
+    const auto rules = texture_rules(p.texture, vars);
+    EXPECT_FALSE(rules.empty());
+    int mismatches = 0, infeasible = 0, n = 0;
+    std::vector<std::size_t> idx(vars.size(), 0);
+    while (true) {
+      std::map<std::string, double> x;
+      DesignParams q = p;
+      for (std::size_t i = 0; i < vars.size(); ++i) {
+        x[vars[i]] = values[idx[i]];
+        set_parameter(q, vars[i], values[idx[i]]);
+      }
+      bool all = true;
+      for (const auto& r : rules) all &= r.holds(x);
+      bool valid = true;
+      try {
+        validate(q.texture);
+      } catch (const InputError&) {
+        valid = false;
+      }
+      mismatches += valid != all;
+      infeasible += !all;
+      ++n;
+      std::size_t k = 0;
+      while (k < idx.size() && ++idx[k] == values.size()) idx[k++] = 0;
+      if (k == idx.size()) break;
+    }
+    EXPECT_EQ(mismatches, 0);
+    EXPECT_GT(infeasible, 0);
+    EXPECT_LT(infeasible, n);
+  };
+  agree(abrasive(), {"a0", "b0", "c0", "d0"}, {1, 1.5, 2, 2.5, 3, 3.5, 4, 5, 6, 7, 9});
+  agree(erosive(), {"e0", "f0", "h0", "i0", "j0"}, {1, 1.5, 1.75, 2, 3, 4, 8, 12, 13});
+}
+
+TEST(Rules, ExportedRulesFoldFixedParameters) {
+  const auto a = texture_rules(abrasive().texture, {"a0", "b0", "c0", "d0"});
+  ASSERT_EQ(a.size(), 4u);
+  EXPECT_EQ(a[0].expression, "a0 >= b0");
+  EXPECT_EQ(a[1].expression, "b0 <= 3");  // convex height = b0, d50 = 3 mm
+  EXPECT_EQ(a[2].expression, "c0 > 2*a0");
+  EXPECT_EQ(a[3].expression, "d0 > 2*b0");
+  EXPECT_NE(a[0].name.find("particles can pass"), std::string::npos);
+  const auto e = texture_rules(erosive().texture, {"h0", "i0", "j0"});
+  ASSERT_EQ(e.size(), 2u);  // e0, f0, g0 fixed: their rules hold or fail for every candidate
+  EXPECT_EQ(e[0].expression, "j0 > 1.5");
+  EXPECT_EQ(e[1].expression, "h0 - i0 >= 3");
+  DesignParams off = abrasive();
+  off.texture.enforce_rules = false;
+  EXPECT_TRUE(texture_rules(off.texture, {"a0", "b0"}).empty());
 }

@@ -734,3 +734,30 @@ x2 = [0.0, 1.0]
   EXPECT_EQ(s["evaluations"]["new"].get<std::size_t>() + s["evaluations"]["history_loaded"].get<std::size_t>(), 21u);
   fs::remove_all(base);
 }
+
+// A model's design rules come first; a study rule with the same
+// coefficients is dropped when equal, replaces the design's when tighter,
+// and is an error when looser; other study rules are added.
+TEST(Study, DesignRulesMergeWithTheStudysOwn) {
+  const std::vector<std::string> names{"a0", "b0", "c0"};
+  const std::vector<NamedRule> design{{"a0 >= b0 (particles can pass)", "a0 >= b0"}, {"c0 > 2 a0 (rows)", "c0 > 2*a0"}};
+  auto study = [&](std::vector<std::string> texts) {
+    std::vector<LinearRule> v;
+    for (const auto& t : texts) v.push_back(parse_linear_rule(t, names, "k"));
+    return v;
+  };
+  auto merged = merge_design_rules(design, study({"a0 >= b0", "c0 >= 2*a0 + 1", "b0 <= 3"}), names);
+  ASSERT_EQ(merged.size(), 3u);
+  EXPECT_EQ(merged[0].name, "a0 >= b0 (particles can pass)");  // restated: the design's, harmless
+  EXPECT_EQ(merged[1].text, "c0 >= 2*a0 + 1");                 // tightened in place
+  EXPECT_EQ(merged[2].text, "b0 <= 3");                        // added
+  EXPECT_EQ(merged[0].coef, parse_linear_rule("a0 >= b0", names, "k").coef);
+  try {
+    (void)merge_design_rules(design, study({"b0 <= 3", "c0 >= 2*a0 - 1"}), names);
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("constraints.design_rules[1]"), std::string::npos) << m;
+    EXPECT_NE(m.find("looser than the design rule \"c0 > 2*a0\""), std::string::npos) << m;
+  }
+}

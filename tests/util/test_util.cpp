@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -8,6 +9,7 @@
 #include "util/error.hpp"
 #include "util/metadata.hpp"
 #include "util/params.hpp"
+#include "util/toml_reader.hpp"
 
 using namespace bionicwear;
 namespace fs = std::filesystem;
@@ -69,4 +71,87 @@ TEST(Provenance, ModelHashIsStampedIntoMetadataAndCacheVersion) {
   EXPECT_EQ(model_version(), m.at("version").get<std::string>() + "+" + model);
   EXPECT_NE(version_string().find("model " + model), std::string::npos) << version_string();
   EXPECT_FALSE(m.at("git").get<std::string>().empty());
+}
+
+// ------------------------------------------------------------ TomlReader --
+namespace {
+std::string reader_error(const std::string& text, const std::function<void(TomlReader&)>& read) {
+  const toml::table t = parse_toml_text(text, "in.toml");
+  TomlReader r(&t, "in.toml");
+  try {
+    read(r);
+    r.finish();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(TomlReader, ReadsTypedValuesAndTracksKeys) {
+  const toml::table t = parse_toml_text("a = 1.5\nn = 3\ns = \"x\"\nb = true\nv = [1, 2.5]\n[sub]\nk = 2\n"
+                                        "[[list]]\nq = 1\n[[list]]\nq = 2\n",
+                                        "in.toml");
+  TomlReader r(&t, "in.toml");
+  EXPECT_EQ(r.number("a", 0), 1.5);
+  EXPECT_EQ(r.integer("n", 0), 3);
+  EXPECT_EQ(r.string("s", ""), "x");
+  EXPECT_TRUE(r.boolean("b", false));
+  EXPECT_EQ(r.numbers("v", {}), (std::vector<double>{1, 2.5}));
+  EXPECT_EQ(r.number("absent", 7.0), 7.0);
+  TomlReader sub = r.table("sub");
+  EXPECT_EQ(sub.path("k"), "sub.k");
+  EXPECT_EQ(sub.number("k", 0), 2);
+  sub.finish();
+  auto list = r.tables("list");
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[1].path("q"), "list[1].q");
+  EXPECT_NO_THROW(r.finish());
+  EXPECT_FALSE(r.table("none").present());
+}
+
+TEST(TomlReader, OneErrorFormatNamesFileKeyValueRule) {
+  EXPECT_EQ(reader_error("a = 1\nb = 2\n", [](TomlReader& r) { (void)r.number("a", 0); }),
+            "in.toml: b = 2: unknown key (known here: a)");
+  EXPECT_EQ(reader_error("a = \"x\"\n", [](TomlReader& r) { (void)r.number("a", 0); }),
+            "in.toml: a = 'x': must be a number");
+  EXPECT_EQ(reader_error("[w]\nomega = -1\n", [](TomlReader& r) { (void)r.table("w").number("omega", 0, Range::positive("rad/s")); }),
+            "in.toml: w.omega = -1: must be > 0 (rad/s)");
+  EXPECT_EQ(reader_error("[[walls]]\n[[walls]]\n[walls.motion]\nomega = \"fast\"\n",
+                         [](TomlReader& r) {
+                           auto w = r.tables("walls");
+                           (void)w[1].table("motion").number("omega", 0);
+                         }),
+            "in.toml: walls[1].motion.omega = 'fast': must be a number");
+  EXPECT_EQ(reader_error("x = 1e-320\n", [](TomlReader& r) { (void)r.number("x", 0); }).rfind("in.toml: x = ", 0), 0u);
+  EXPECT_NE(reader_error("x = 1e-320\n", [](TomlReader& r) { (void)r.number("x", 0); }).find("subnormal"),
+            std::string::npos);
+  EXPECT_EQ(reader_error("v = [1, \"a\"]\n", [](TomlReader& r) { (void)r.numbers("v", {}); }),
+            "in.toml: v[1] = 'a': must be a number (an array of finite numbers)");
+  EXPECT_EQ(reader_error("", [](TomlReader& r) { (void)r.required_number("d"); }), "in.toml: d = (missing): required number");
+  EXPECT_EQ(reader_error("t = 1\n", [](TomlReader& r) { (void)r.table("t"); }), "in.toml: t = 1: must be a table ([t])");
+  EXPECT_EQ(reader_error("k = 1\n", [](TomlReader& r) { r.expect_keys({"a"}); }),
+            "in.toml: k = 1: unknown key (known here: a)");
+}
+
+TEST(TomlReader, SyntaxErrorsAndInFile) {
+  try {
+    (void)parse_toml_text("a = [\n", "bad.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("bad.toml:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("TOML error"), std::string::npos) << e.what();
+  }
+  try {
+    in_file("f.toml", [] { throw bad_value("k", 1, "must be 2"); });
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "f.toml: k = 1: must be 2");
+  }
+  try {
+    in_file("f.toml", [] { throw InputError("f.toml: k = 1: must be 2"); });
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "f.toml: k = 1: must be 2");  // named once
+  }
 }
