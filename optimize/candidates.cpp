@@ -13,7 +13,7 @@
 
 namespace bionicwear::opt {
 
-CandidateBook::CandidateBook(const Study& s, const RunOptions& opt, Evaluator& ev, History& hist, Farm& farm,
+CandidateBook::CandidateBook(const Study& s, const OptimizeOptions& opt, Evaluator& ev, History& hist, Farm& farm,
                              RunResult& res)
     : s_(s), opt_(opt), ev_(ev), hist_(hist), farm_(farm), res_(res), key_(ev.key()) {
   R_ = s.noise.replicates;
@@ -29,12 +29,12 @@ std::string CandidateBook::point_key(const std::map<std::string, double>& x) con
 
 std::vector<Task> CandidateBook::tasks_for(const CandidateResult& c, int r0, int r1) const {
   std::vector<Task> t;
-  for (int r = r0; r < r1; ++r) t.push_back(make_task(key_, Candidate{c.x}, seed_of(r), r));
+  for (int r = r0; r < r1; ++r) t.push_back(make_task(key_, DesignPoint{c.x}, seed_of(r), r));
   return t;
 }
 std::vector<Task> CandidateBook::baseline_tasks() const {
   std::vector<Task> t;
-  for (int r = 0; r < res_.baseline_replicates; ++r) t.push_back(make_task(key_, Candidate{}, seed_of(r), r, true));
+  for (int r = 0; r < res_.baseline_replicates; ++r) t.push_back(make_task(key_, DesignPoint{}, seed_of(r), r, true));
   return t;
 }
 
@@ -47,7 +47,7 @@ void CandidateBook::aggregate(CandidateResult& c) {
   std::map<std::string, std::string> reasons;
   std::vector<double> ratios;
   for (int r = 0; r < c.n; ++r) {
-    const Record* rec = hist_.find(cache_key(key_, make_task(key_, Candidate{c.x}, seed_of(r), r)));
+    const Record* rec = hist_.find(cache_key(key_, make_task(key_, DesignPoint{c.x}, seed_of(r), r)));
     if (!rec) continue;
     if (!rec->eval.ok) {
       if (c.error.empty()) c.error = rec->eval.error;
@@ -99,7 +99,7 @@ void CandidateBook::aggregate(CandidateResult& c) {
   c.feasible = c.n_ok > 0 && c.rule_violation <= kFeasTol && tp_ok && gmax <= kFeasTol;
 }
 
-/// One stderr line per finished evaluation (RunOptions::log), so a log
+/// One stderr line per finished evaluation (OptimizeOptions::log), so a log
 /// file shows how far a long run is.
 void CandidateBook::log_record(const Record& r, bool cached) const {
   if (!opt_.log) return;

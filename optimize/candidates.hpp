@@ -29,7 +29,7 @@ constexpr double kFeasTol = 1e-9;
 
 class CandidateBook final : public PopulationHooks {
  public:
-  CandidateBook(const Study& s, const RunOptions& opt, Evaluator& ev, History& hist, Farm& farm, RunResult& res);
+  CandidateBook(const Study& s, const OptimizeOptions& opt, Evaluator& ev, History& hist, Farm& farm, RunResult& res);
 
   // ---- evaluation
   std::uint64_t seed_of(int r) const { return s_.seed + static_cast<std::uint64_t>(r); }
@@ -72,7 +72,7 @@ class CandidateBook final : public PopulationHooks {
 
   // ---- what the searches read and steer
   const Study& study() const { return s_; }
-  const RunOptions& options() const { return opt_; }
+  const OptimizeOptions& options() const { return opt_; }
   Evaluator& evaluator() { return ev_; }
   const FarmStats& farm_stats() const { return farm_.stats(); }
   int replicates() const { return R_; }
@@ -95,7 +95,7 @@ class CandidateBook final : public PopulationHooks {
   void progress_tick();
 
   const Study& s_;
-  const RunOptions& opt_;
+  const OptimizeOptions& opt_;
   Evaluator& ev_;
   History& hist_;
   Farm& farm_;

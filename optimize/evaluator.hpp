@@ -1,6 +1,6 @@
 #pragma once
 // The optimiser's only view of a physical model: an Evaluator maps a design
-// point (Candidate) plus a random seed to a noisy objective value and a
+// point (DesignPoint) plus a random seed to a noisy objective value and a
 // throughput, and evaluates the smooth reference once (the baseline).
 //
 // Plugging in a new objective (e.g. the chute DEM) is one registry row:
@@ -33,7 +33,7 @@ namespace bionicwear::opt {
 /// A design point: variable name -> value in the study's units (mm for
 /// a0-j0, free units for the analytic x1..xn).  Values are already
 /// snapped to the manufacturing grid when an Evaluator sees them.
-struct Candidate {
+struct DesignPoint {
   std::map<std::string, double> x;
 };
 
@@ -67,7 +67,7 @@ Evaluation evaluation_from_json(const nlohmann::json& j);
 
 /// Optional hook: writes the design of a candidate as STL to `stl_path`
 /// (only objectives that own a geometry provide one; analytic ones don't).
-using DesignExport = std::function<void(const Candidate&, const std::filesystem::path& stl_path)>;
+using DesignExport = std::function<void(const DesignPoint&, const std::filesystem::path& stl_path)>;
 
 class Evaluator {
  public:
@@ -75,7 +75,7 @@ class Evaluator {
   /// Evaluates `c` with random stream `seed` (common random numbers: the
   /// farm passes the same seed to every candidate for a given replicate).
   /// May throw; the farm turns an exception into ok = false.
-  virtual Evaluation evaluate(const Candidate& c, std::uint64_t seed, int replicate) = 0;
+  virtual Evaluation evaluate(const DesignPoint& c, std::uint64_t seed, int replicate) = 0;
   /// The smooth reference (chute without texture) under the same seed.
   /// Its throughput is the constraint's reference, its objective the
   /// baseline of the reduction %.

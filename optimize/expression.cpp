@@ -60,7 +60,7 @@ class ExpressionEvaluator final : public Evaluator {
     for (const auto& e : g_) parsers_.push_back(make_parser(e, "(" + e.lhs + ") - (" + e.rhs + ")"));
   }
 
-  Evaluation evaluate(const Candidate& c, std::uint64_t seed, int /*replicate*/) override {
+  Evaluation evaluate(const DesignPoint& c, std::uint64_t seed, int /*replicate*/) override {
     std::lock_guard lock(m_);
     std::uint64_t h = 0x5eed;
     for (std::size_t i = 0; i < vars_.size(); ++i) {

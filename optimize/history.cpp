@@ -26,7 +26,7 @@ std::string cache_key(const std::string& evaluator_key, const Task& t) {
   return k;
 }
 
-Task make_task(const std::string& evaluator_key, Candidate c, std::uint64_t seed, int replicate, bool baseline) {
+Task make_task(const std::string& evaluator_key, DesignPoint c, std::uint64_t seed, int replicate, bool baseline) {
   Task t;
   t.c = std::move(c);
   t.seed = seed;

@@ -24,7 +24,7 @@ namespace bionicwear::opt {
 /// One unit of work for the farm: a candidate (or the baseline) under one
 /// seed/replicate.
 struct Task {
-  Candidate c;
+  DesignPoint c;
   std::uint64_t seed = 0;
   int replicate = 0;
   bool baseline = false;
@@ -34,7 +34,7 @@ struct Task {
 /// "HASH|a0=3|b0=2|s=SEED|r=REP" (HASH: 64-bit FNV-1a of the evaluator key,
 /// hex); values printed with 12 significant digits.
 std::string cache_key(const std::string& evaluator_key, const Task& t);
-Task make_task(const std::string& evaluator_key, Candidate c, std::uint64_t seed, int replicate, bool baseline = false);
+Task make_task(const std::string& evaluator_key, DesignPoint c, std::uint64_t seed, int replicate, bool baseline = false);
 
 struct Record {
   Task task;

@@ -144,7 +144,7 @@ class AnalyticEvaluator final : public Evaluator {
     }
   }
 
-  Evaluation evaluate(const Candidate& c, std::uint64_t seed, int /*replicate*/) override {
+  Evaluation evaluate(const DesignPoint& c, std::uint64_t seed, int /*replicate*/) override {
     std::vector<double> x;
     std::uint64_t h = 0x12345;
     for (const auto& v : vars_) {

@@ -160,7 +160,7 @@ std::string write_population_outputs(const Study& s, RunResult& r, Evaluator& ev
     write_file_atomic(dir / (stem + ".toml"), o.str());
     if (exporter) {
       try {
-        exporter(Candidate{c.x}, dir / (stem + ".stl"));
+        exporter(DesignPoint{c.x}, dir / (stem + ".stl"));
       } catch (const std::exception& e) {
         r.warnings.push_back(fmt::format("{}.stl not written: {}", stem, e.what()));
       }

@@ -319,7 +319,7 @@ nlohmann::json summary_json(const Study& s, const RunResult& res, const History&
   return j;
 }
 
-std::string report_md(const Study& s, const RunResult& res, const RunOptions& opt, const CandidateResult* best,
+std::string report_md(const Study& s, const RunResult& res, const OptimizeOptions& opt, const CandidateResult* best,
                       const StartComparison& cmp, const std::vector<ActiveConstraint>& active,
                       const std::string& population_md) {
   std::ostringstream md;
@@ -385,7 +385,7 @@ std::string report_md(const Study& s, const RunResult& res, const RunOptions& op
 
 }  // namespace
 
-void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const RunOptions& opt) {
+void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& ev, const OptimizeOptions& opt) {
   const fs::path dir = opt.out_dir;
   write_file_atomic(dir / "history.csv", history_csv(s, h));
   write_file_atomic(dir / "candidates.csv", candidates_csv(s, res));
@@ -396,7 +396,7 @@ void write_outputs(const Study& s, RunResult& res, const History& h, Evaluator& 
   if (best) {
     if (auto exporter = ev.design_export()) {
       try {
-        exporter(Candidate{best->x}, dir / "best.stl");
+        exporter(DesignPoint{best->x}, dir / "best.stl");
       } catch (const std::exception& e) {
         res.warnings.push_back(std::string("best.stl not written: ") + e.what());
       }

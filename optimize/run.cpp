@@ -23,7 +23,7 @@ double mean_standard_error(const RunResult& r, const CandidateResult& c) {
   return sd / std::sqrt(static_cast<double>(std::max(c.n_ok, 1)));
 }
 
-RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi) {
+RunResult run_study(const Study& s, const OptimizeOptions& opt, const MpiSession& mpi) {
   RunResult res;
   res.command = s.command;
   res.ranks = mpi.size();

@@ -33,7 +33,7 @@
 
 namespace bionicwear::opt {
 
-struct RunOptions {
+struct OptimizeOptions {
   std::filesystem::path out_dir;   ///< empty: memory-only history, no files
   std::optional<int> max_evals;    ///< overrides optimizer.max_evals / caps a sweep's points
   bool plots = true;
@@ -108,13 +108,13 @@ double mean_standard_error(const RunResult& r, const CandidateResult& c);
 
 /// Runs `s` (s.command) with this process's MPI session.  Writes the
 /// output files into opt.out_dir on rank 0.
-RunResult run_study(const Study& s, const RunOptions& opt, const MpiSession& mpi);
+RunResult run_study(const Study& s, const OptimizeOptions& opt, const MpiSession& mpi);
 
 /// Output files (rank 0): history.csv, candidates.csv, best.toml, best.stl
 /// (when the objective exports designs), convergence / sweep plots,
 /// summary.json, report.md.  All atomic.
 /// Warnings raised while writing (gnuplot missing, STL export failed) are
 /// appended to r.warnings.
-void write_outputs(const Study& s, RunResult& r, const History& h, Evaluator& ev, const RunOptions& opt);
+void write_outputs(const Study& s, RunResult& r, const History& h, Evaluator& ev, const OptimizeOptions& opt);
 
 }  // namespace bionicwear::opt

@@ -412,9 +412,9 @@ void read_constraints(Study& s, TomlReader ck) {
   for (std::size_t i = 0; i < rules.size(); ++i)
     s.rules.push_back(parse_linear_rule(rules[i], s.variable_names(), ck.path(fmt::format("design_rules[{}]", i))));
   s.throughput_constraint = ck.boolean("throughput", true);
-  s.throughput_tol = ck.number("throughput_tol", 0.02, Range::half_open(0, 1));
+  s.throughput_tol = ck.number("throughput_tol", 0.02, NumberRange::half_open(0, 1));
   s.blockage_constraint = ck.boolean("blockage", false);
-  s.blockage_tol = ck.number("blockage_tol", s.throughput_tol, Range::half_open(0, 1));
+  s.blockage_tol = ck.number("blockage_tol", s.throughput_tol, NumberRange::half_open(0, 1));
   ck.finish();
 }
 
@@ -424,8 +424,8 @@ void read_noise(NoiseSettings& n, TomlReader nk) {
   nk.require(n.replicates >= 1 && n.replicates <= 1000, "replicates", n.replicates, "must lie in [1, 1000]");
   n.sigma = nk.number("sigma");
   if (n.sigma) nk.require(*n.sigma >= 0, "sigma", *n.sigma, "must be >= 0");
-  n.k_sigma = nk.number("k_sigma", 2.0, Range::non_negative());
-  n.ftol_sigma = nk.number("ftol_sigma", 1.0, Range::non_negative());
+  n.k_sigma = nk.number("k_sigma", 2.0, NumberRange::non_negative());
+  n.ftol_sigma = nk.number("ftol_sigma", 1.0, NumberRange::non_negative());
   n.reevaluate_top = static_cast<int>(nk.integer("reevaluate_top", 3));
   nk.require(n.reevaluate_top >= 0, "reevaluate_top", n.reevaluate_top, "must be >= 0");
   n.reevaluate_replicates = static_cast<int>(nk.integer("reevaluate_replicates", 0));
@@ -445,18 +445,18 @@ void read_optimizer(OptimizerSettings& o, TomlReader& ok) {
              "local_algorithm", o.local_algorithm,
              "must be a local derivative-free algorithm (LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD)");
   o.polish = ok.boolean("polish", o.polish);
-  o.polish_fraction = ok.number("polish_fraction", o.polish_fraction, Range{0, 1, true, true, ""});
+  o.polish_fraction = ok.number("polish_fraction", o.polish_fraction, NumberRange::open(0, 1));
   o.constraint_handling = ok.string("constraint_handling", o.constraint_handling);
   ok.require(o.constraint_handling == "auto" || o.constraint_handling == "auglag" || o.constraint_handling == "penalty",
              "constraint_handling", o.constraint_handling, "must be \"auto\", \"auglag\" or \"penalty\"");
-  o.penalty_weight = ok.number("penalty_weight", o.penalty_weight, Range::positive());
+  o.penalty_weight = ok.number("penalty_weight", o.penalty_weight, NumberRange::positive());
   o.max_evals = static_cast<int>(ok.integer("max_evals", o.max_evals));
   ok.require(o.max_evals >= 1, "max_evals", o.max_evals, "must be >= 1");
   o.max_time_s = ok.number("max_time_s", o.max_time_s);
   ok.require(o.max_time_s >= 0, "max_time_s", o.max_time_s, "must be >= 0 (0 = no limit)");
-  o.xtol_rel = ok.number("xtol_rel", o.xtol_rel, Range::non_negative());
-  o.ftol_rel = ok.number("ftol_rel", o.ftol_rel, Range::non_negative());
-  o.ftol_abs = ok.number("ftol_abs", o.ftol_abs, Range::non_negative());
+  o.xtol_rel = ok.number("xtol_rel", o.xtol_rel, NumberRange::non_negative());
+  o.ftol_rel = ok.number("ftol_rel", o.ftol_rel, NumberRange::non_negative());
+  o.ftol_abs = ok.number("ftol_abs", o.ftol_abs, NumberRange::non_negative());
   o.initial_step = ok.number("initial_step", o.initial_step);
   ok.require(o.initial_step > 0 && o.initial_step <= 1, "initial_step", o.initial_step,
              "fraction of the range, must lie in (0, 1]");

@@ -92,7 +92,7 @@ class ChuteEvaluator : public opt::Evaluator {
     }
   }
 
-  opt::Evaluation evaluate(const opt::Candidate& c, std::uint64_t seed, int) override {
+  opt::Evaluation evaluate(const opt::DesignPoint& c, std::uint64_t seed, int) override {
     design::DesignParams p = base_;
     for (const auto& [name, value] : c.x) design::set_parameter(p, name, value);
     return run(p, seed);
@@ -167,7 +167,7 @@ class ChuteEvaluator : public opt::Evaluator {
   }
   opt::DesignExport design_export() const override {
     const design::DesignParams base = base_;
-    return [base](const opt::Candidate& c, const fs::path& stl) {
+    return [base](const opt::DesignPoint& c, const fs::path& stl) {
       design::DesignParams p = base;
       for (const auto& [name, value] : c.x) design::set_parameter(p, name, value);
       const design::Design d = design::build_design(p);

@@ -219,7 +219,7 @@ StudySpec study_from_toml_text(const std::string& text, const fs::path& base, co
   return s;
 }
 
-StudySpec load_study(const fs::path& path, const std::optional<Fidelity>& fidelity_override) {
+StudySpec load_chute_study(const fs::path& path, const std::optional<Fidelity>& fidelity_override) {
   if (fs::is_directory(path)) throw bad_value("study", "'" + path.string() + "'", "is a folder, not a study file");
   std::ifstream in(path);
   if (!in) throw bad_value("study", "'" + path.string() + "'", "file not found or unreadable");
@@ -384,7 +384,7 @@ std::vector<CaseRun> run_cases(const StudySpec& s, const std::vector<Fidelity>& 
 
 }  // namespace
 
-nlohmann::json run_study(const StudySpec& s, const fs::path& out, const StudyOptions& opts) {
+nlohmann::json run_chute_study(const StudySpec& s, const fs::path& out, const StudyOptions& opts) {
   require(opts.log_every_s >= 0, "--log-every", opts.log_every_s,
           "must be >= 0 (wall seconds between a case's log lines; 0: none)");
   fs::create_directories(out);

@@ -51,7 +51,7 @@ struct StudySpec {
 /// Parses a study file; relative design paths are resolved against the
 /// file's folder.  `fidelity_override` (CLI --fidelity) replaces
 /// [study].fidelity.
-StudySpec load_study(const std::filesystem::path& path, const std::optional<Fidelity>& fidelity_override = {});
+StudySpec load_chute_study(const std::filesystem::path& path, const std::optional<Fidelity>& fidelity_override = {});
 /// `extra_sections`: further top-level tables the caller reads itself
 /// (the life study's [life] and [materials]).
 StudySpec study_from_toml_text(const std::string& text, const std::filesystem::path& base_dir,
@@ -79,7 +79,7 @@ struct StudyOptions {
 int study_jobs(int requested, int cases);
 
 /// Runs the study into `out_dir`; returns summary.json's content.
-nlohmann::json run_study(const StudySpec& spec, const std::filesystem::path& out_dir, const StudyOptions& opts = {});
+nlohmann::json run_chute_study(const StudySpec& spec, const std::filesystem::path& out_dir, const StudyOptions& opts = {});
 
 /// The thesis's reported reduction (%) for a design name, if it reports one
 /// (SPEC §3: abrasive_g2 30.7, abrasive_a0_g1 43, ...).

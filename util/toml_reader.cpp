@@ -39,14 +39,14 @@ toml::table parse_toml_file(const std::filesystem::path& file) {
   return parse_toml_text(text, file.string());
 }
 
-// --------------------------------------------------------------- Range ----
-bool Range::contains(double v) const {
+// --------------------------------------------------------------- NumberRange ----
+bool NumberRange::contains(double v) const {
   const bool above = lo_open ? v > lo : v >= lo;
   const bool below = hi_open ? v < hi : v <= hi;
   return above && below;
 }
 
-std::string Range::text() const {
+std::string NumberRange::text() const {
   const std::string u = unit.empty() ? "" : " (" + unit + ")";
   if (std::isinf(hi)) return fmt::format("must be {} {}{}", lo_open ? ">" : ">=", lo, u);
   if (std::isinf(lo)) return fmt::format("must be {} {}{}", hi_open ? "<" : "<=", hi, u);
@@ -111,7 +111,7 @@ std::optional<double> TomlReader::number(const std::string& key) {
 
 double TomlReader::number(const std::string& key, double fallback) { return number(key).value_or(fallback); }
 
-double TomlReader::number(const std::string& key, double fallback, const Range& rule) {
+double TomlReader::number(const std::string& key, double fallback, const NumberRange& rule) {
   const double v = number(key, fallback);
   require(rule.contains(v), key, v, rule.text());
   return v;
@@ -123,7 +123,7 @@ double TomlReader::required_number(const std::string& key) {
   return *v;
 }
 
-double TomlReader::required_number(const std::string& key, const Range& rule) {
+double TomlReader::required_number(const std::string& key, const NumberRange& rule) {
   const double v = required_number(key);
   require(rule.contains(v), key, v, rule.text());
   return v;

@@ -60,16 +60,18 @@ auto in_file(const std::string& file, F&& fn) -> decltype(fn()) {
 
 /// A range rule for a number: lower and upper bounds, each open or closed
 /// (infinite when absent), and the unit named in the message.
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
+struct NumberRange {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  double lo = -kInf;
+  double hi = kInf;
   bool lo_open = false, hi_open = false;
   std::string unit;  ///< e.g. "m", "s"; empty: none
 
-  static Range positive(std::string unit = "") { return {0.0, std::numeric_limits<double>::infinity(), true, false, std::move(unit)}; }
-  static Range non_negative(std::string unit = "") { return {0.0, std::numeric_limits<double>::infinity(), false, false, std::move(unit)}; }
-  static Range closed(double lo, double hi, std::string unit = "") { return {lo, hi, false, false, std::move(unit)}; }
-  static Range half_open(double lo, double hi, std::string unit = "") { return {lo, hi, false, true, std::move(unit)}; }
+  static NumberRange positive(std::string unit = "") { return {0.0, kInf, true, false, std::move(unit)}; }
+  static NumberRange non_negative(std::string unit = "") { return {0.0, kInf, false, false, std::move(unit)}; }
+  static NumberRange closed(double lo, double hi, std::string unit = "") { return {lo, hi, false, false, std::move(unit)}; }
+  static NumberRange open(double lo, double hi, std::string unit = "") { return {lo, hi, true, true, std::move(unit)}; }
+  static NumberRange half_open(double lo, double hi, std::string unit = "") { return {lo, hi, false, true, std::move(unit)}; }
 
   bool contains(double v) const;
   /// "must be > 0 (m)", "must lie in [0, 1)", ...
@@ -103,9 +105,9 @@ class TomlReader {
   /// A finite, non-subnormal number (integers accepted); nullopt if absent.
   std::optional<double> number(const std::string& key);
   double number(const std::string& key, double fallback);
-  double number(const std::string& key, double fallback, const Range& rule);
+  double number(const std::string& key, double fallback, const NumberRange& rule);
   double required_number(const std::string& key);
-  double required_number(const std::string& key, const Range& rule);
+  double required_number(const std::string& key, const NumberRange& rule);
   std::optional<std::int64_t> integer(const std::string& key);
   std::int64_t integer(const std::string& key, std::int64_t fallback);
   std::string string(const std::string& key, const std::string& fallback);

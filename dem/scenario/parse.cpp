@@ -153,7 +153,7 @@ void read_simulation(Scenario& sc, TomlReader& S) {
   sc.params.relist_above = S.number("relist_above", sc.params.relist_above);
   S.require(sc.params.relist_above >= 0 && sc.params.relist_above < 1, "relist_above", sc.params.relist_above,
             "must lie in [0, 1) (fraction of the pair list's bound; 0: full rebuilds)");
-  sc.params.merge_angle_deg = S.number("merge_angle_deg", 10, Range::closed(0, 90, "deg"));
+  sc.params.merge_angle_deg = S.number("merge_angle_deg", 10, NumberRange::closed(0, 90, "deg"));
   sc.params.max_speed = S.number("max_speed", 200);
   S.require(sc.params.max_speed > 0, "max_speed", sc.params.max_speed, "must be > 0 (m/s; blow-up detection)");
   sc.params.max_overlap_fraction = S.number("max_overlap_fraction", 0.5);

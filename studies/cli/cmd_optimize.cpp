@@ -46,7 +46,7 @@ int exit_code_of(const std::exception& e) {
 }
 
 void run_on_this_rank(const std::string& command, const OptimizeArgs& a, const opt::MpiSession& mpi) {
-  opt::RunOptions ro;
+  opt::OptimizeOptions ro;
   ro.out_dir = a.out;
   if (a.max_evals) {
     require(*a.max_evals >= 1, "--max-evals", *a.max_evals, "must be >= 1 (distinct design points)");

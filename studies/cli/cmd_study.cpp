@@ -37,11 +37,11 @@ void add_study_command(CLI::App& app) {
     require(o->jobs >= 0, "--jobs", o->jobs, "must be >= 0 (0: one case per core)");
     require(o->log_every >= 0, "--log-every", o->log_every,
             "must be >= 0 (wall seconds between a case's log lines; 0: none)");
-    const studies::StudySpec spec = studies::load_study(o->file, f);
+    const studies::StudySpec spec = studies::load_chute_study(o->file, f);
     // The folder resumes this study (finished cases are kept) and refuses another's.
     const OutputDir out(o->out, {"study", fmt::format("{} ({})", spec.name, spec.resolved.value("scenario", "")),
                                  o->force, true});
-    const auto summary = studies::run_study(spec, o->out, {o->progress, o->quiet, o->jobs, o->log_every});
+    const auto summary = studies::run_chute_study(spec, o->out, {o->progress, o->quiet, o->jobs, o->log_every});
     auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
     if (summary.contains("reduction_percent"))
       fmt::print("{}: {} fidelity, wear reduction {:.1f} % (bionic {} vs smooth {}), throughput ratio {:.3f}; "

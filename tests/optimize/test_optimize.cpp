@@ -44,7 +44,7 @@ std::string with_optimizer(const std::string& base, const std::string& opt_lines
 
 RunResult run_mem(const Study& s, std::optional<int> max_evals = std::nullopt) {
   MpiSession mpi;
-  RunOptions ro;
+  OptimizeOptions ro;
   ro.max_evals = max_evals;
   return run_study(s, ro, mpi);
 }
@@ -270,7 +270,7 @@ lower = 0.0
 upper = 5.0
 )");
   auto ev = make_study_evaluator(s);
-  const Candidate a{{{"x1", 1.0}, {"x2", 1.0}}}, b{{{"x1", 1.0}, {"x2", 1.5}}};
+  const DesignPoint a{{{"x1", 1.0}, {"x2", 1.0}}}, b{{{"x1", 1.0}, {"x2", 1.5}}};
   // identical key -> identical result; other seed -> other noise
   EXPECT_EQ(ev->evaluate(a, 11, 0).objective, ev->evaluate(a, 11, 0).objective);
   EXPECT_NE(ev->evaluate(a, 11, 0).objective, ev->evaluate(a, 12, 1).objective);
@@ -345,12 +345,12 @@ TEST(Cache, IdenticalKeysIdenticalResultsAndFileRoundTrip) {
   const std::string dir = tmpdir("cache");
   fs::create_directories(dir);
   const std::string file = dir + "/history.jsonl";
-  Task t1 = make_task("ev@v1", Candidate{{{"x1", 1.5}, {"x2", 2.0}}}, 7, 0);
-  Task t2 = make_task("ev@v1", Candidate{{{"x2", 2.0}, {"x1", 1.5}}}, 7, 0);
+  Task t1 = make_task("ev@v1", DesignPoint{{{"x1", 1.5}, {"x2", 2.0}}}, 7, 0);
+  Task t2 = make_task("ev@v1", DesignPoint{{{"x2", 2.0}, {"x1", 1.5}}}, 7, 0);
   EXPECT_EQ(t1.key, t2.key);
   EXPECT_NE(t1.key, make_task("ev@v1", t1.c, 8, 1).key);            // seed/replicate
   EXPECT_NE(t1.key, make_task("ev@v2", t1.c, 7, 0).key);            // version / fidelity
-  EXPECT_NE(t1.key, make_task("ev@v1", Candidate{}, 7, 0, true).key);  // baseline
+  EXPECT_NE(t1.key, make_task("ev@v1", DesignPoint{}, 7, 0, true).key);  // baseline
   {
     History h(file);
     Record r;
@@ -560,7 +560,7 @@ namespace {
 class GeometryEvaluator final : public Evaluator {
  public:
   explicit GeometryEvaluator(double scale) : scale_(scale) {}
-  Evaluation evaluate(const Candidate& c, std::uint64_t, int) override {
+  Evaluation evaluate(const DesignPoint& c, std::uint64_t, int) override {
     const double a = c.x.at("a0"), b = c.x.at("b0");
     if (a < b - 1e-9) throw std::runtime_error("no geometry for a0 < b0");
     ++calls;
@@ -582,7 +582,7 @@ class GeometryEvaluator final : public Evaluator {
   bool needs_feasible_design() const override { return true; }
   std::vector<std::string> allowed_variables() const override { return {"a0", "b0"}; }
   DesignExport design_export() const override {
-    return [](const Candidate& c, const fs::path& stl) {
+    return [](const DesignPoint& c, const fs::path& stl) {
       std::ofstream(stl) << fmt::format("solid a0={} b0={}\nendsolid\n", c.x.at("a0"), c.x.at("b0"));
     };
   }
@@ -630,7 +630,7 @@ max_evals = 200
 
   const std::string dir = tmpdir("plugin");
   MpiSession mpi;
-  RunOptions ro;
+  OptimizeOptions ro;
   ro.out_dir = dir;
   ro.plots = false;
   const RunResult r = run_study(study_from(text), ro, mpi);

@@ -29,7 +29,7 @@ namespace {
 
 RunResult run_mem(const Study& s, const std::string& out = {}) {
   MpiSession mpi;
-  RunOptions ro;
+  OptimizeOptions ro;
   ro.plots = false;
   if (!out.empty()) ro.out_dir = out;
   return run_study(s, ro, mpi);
@@ -88,7 +88,7 @@ TEST(Expression, EvaluatesObjectivesAndConstraintsAndRoundTrips) {
   EXPECT_EQ(s.optimizer.objectives[0].name, "f1");
   EXPECT_FALSE(s.optimizer.objectives[1].maximise);
   auto ev = make_study_evaluator(s);
-  const Evaluation e = ev->evaluate(Candidate{{{"x1", 0.5}, {"x2", 1.0}}}, 1, 0);
+  const Evaluation e = ev->evaluate(DesignPoint{{{"x1", 0.5}, {"x2", 1.0}}}, 1, 0);
   ASSERT_TRUE(e.ok) << e.error;
   EXPECT_DOUBLE_EQ(e.objective, 0.5);
   EXPECT_DOUBLE_EQ(e.objectives.at("f2"), 4.0);
@@ -234,7 +234,7 @@ TEST(Population, NoisySingleObjectiveWithin2PercentOfTheGridOptimumWithAFifthOfI
   for (int i = -50; i <= 50; ++i)
     for (int k = -50; k <= 50; ++k) {
       ++grid_points;
-      grid_best = std::min(grid_best, ev->evaluate(Candidate{{{"x1", i * 0.1}, {"x2", k * 0.1}}}, 1, 0).objective);
+      grid_best = std::min(grid_best, ev->evaluate(DesignPoint{{{"x1", i * 0.1}, {"x2", k * 0.1}}}, 1, 0).objective);
     }
   EXPECT_NEAR(grid_best, 5.0, 1e-9);
   for (const std::string alg : {"pagmo:pso_gen", "pagmo:gaco"}) {
@@ -244,7 +244,7 @@ TEST(Population, NoisySingleObjectiveWithin2PercentOfTheGridOptimumWithAFifthOfI
     const RunResult r = run_mem(s);
     ASSERT_GE(r.best, 0) << alg;
     const auto& b = r.candidates[static_cast<std::size_t>(r.best)];
-    const double f_true = ev->evaluate(Candidate{b.x}, 1, 0).objective;
+    const double f_true = ev->evaluate(DesignPoint{b.x}, 1, 0).objective;
     EXPECT_LE(f_true, 1.02 * grid_best) << alg << " best " << point_text(b.x);
     EXPECT_LE(r.stats.evaluated, grid_points / 5) << alg;  // every evaluation: baseline, points, re-evaluations
   }

@@ -247,7 +247,7 @@ namespace {
 /// (x1 - 3)^2 + 1, per-point throughputs, a blockage for x1 > 3.5.
 class RobustStandIn : public Evaluator {
  public:
-  Evaluation evaluate(const Candidate& c, std::uint64_t, int) override { return at(c.x.at("x1")); }
+  Evaluation evaluate(const DesignPoint& c, std::uint64_t, int) override { return at(c.x.at("x1")); }
   Evaluation evaluate_baseline(std::uint64_t, int) override { return at(0.0); }
   std::string key() const override { return "test:robust v1"; }
   bool has_blockage() const override { return true; }
@@ -290,7 +290,7 @@ sigma = 0.1
   const fs::path out = fs::temp_directory_path() / fmt::format("bionicwear_robust_run_{}", ::getpid());
   fs::remove_all(out);
   MpiSession mpi;
-  RunOptions ro;
+  OptimizeOptions ro;
   ro.plots = false;
   ro.out_dir = out;
   const RunResult r = run_study(s, ro, mpi);

@@ -60,7 +60,7 @@ ShortStudy run_short_study(const std::string& text, const std::string& name) {
   const StudySpec s = study_from_toml_text(text, kStudies, name + ".toml");
   const fs::path dir = scratch_dir(name);
   ShortStudy r;
-  r.summary = run_study(s, dir, StudyOptions{false, true, 0});
+  r.summary = run_chute_study(s, dir, StudyOptions{false, true, 0});
   std::ifstream md(dir / "report.md");
   r.report.assign((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
   for (const auto& e : fs::directory_iterator(dir)) r.files.push_back(e.path().filename().string());
@@ -90,16 +90,16 @@ TEST(StudyFile, ShippedStudiesParse) {
     if (e.path().extension() != ".toml" || f.rfind("opt_", 0) == 0 || f.rfind("tmp_", 0) == 0 || life) continue;
     SCOPED_TRACE(f);
     ++n;
-    const StudySpec s = load_study(e.path());
+    const StudySpec s = load_chute_study(e.path());
     EXPECT_FALSE(s.designs.empty());
     EXPECT_FALSE(s.seeds.empty());
   }
   EXPECT_GE(n, 11);
   // The command line's --fidelity overrides the file's level.
-  EXPECT_EQ(load_study(kStudies / "s3_base.toml", Fidelity::slice).fidelity, Fidelity::slice);
-  const StudySpec s = load_study(kStudies / "s3_sensitivity.toml");
+  EXPECT_EQ(load_chute_study(kStudies / "s3_base.toml", Fidelity::slice).fidelity, Fidelity::slice);
+  const StudySpec s = load_chute_study(kStudies / "s3_sensitivity.toml");
   EXPECT_EQ(s.designs.size(), 13u);  // Table 6.9: 13 distinct cases
-  const StudySpec s4 = load_study(kStudies / "s4_sensitivity.toml");
+  const StudySpec s4 = load_chute_study(kStudies / "s4_sensitivity.toml");
   EXPECT_EQ(s4.designs.size(), 19u);  // Table 7.3
   // The ridge subset and the thesis's designs share their case folders
   // with the full S4 study (and s4_base): the same designs, operating point
@@ -121,18 +121,18 @@ TEST(StudyFile, ShippedStudiesParse) {
     // the smooth case's slice is set by the first bionic design: group 2 in all
     EXPECT_EQ(sub.designs.front().name, s4.designs.front().name);
   };
-  const StudySpec rid = load_study(kStudies / "s4_sensitivity_ridges.toml");
+  const StudySpec rid = load_chute_study(kStudies / "s4_sensitivity_ridges.toml");
   EXPECT_EQ(rid.designs.size(), 10u);
   shares_cases_with_s4(rid);
-  const StudySpec best = load_study(kStudies / "s4_thesis_designs.toml");
+  const StudySpec best = load_chute_study(kStudies / "s4_thesis_designs.toml");
   EXPECT_EQ(best.designs.size(), 4u);
   EXPECT_EQ(best.seeds.size(), 2u);
   shares_cases_with_s4(best);
-  const StudySpec base = load_study(kStudies / "s4_base.toml");
+  const StudySpec base = load_chute_study(kStudies / "s4_base.toml");
   EXPECT_EQ(base.seeds, best.seeds);
   shares_cases_with_s4(base);
   // the fidelity ladder's fast level is s4_base's seed 1
-  const StudySpec ladder = load_study(kStudies / "validation_s4.toml");
+  const StudySpec ladder = load_chute_study(kStudies / "validation_s4.toml");
   shares_cases_with_s4(ladder);
   EXPECT_EQ(ladder.seeds.front(), base.seeds.front());
 }
@@ -443,8 +443,8 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   const StudySpec s = short_s3_study("jobs", "", 0.05, 0.02, 0.05);
   const fs::path base = scratch_dir("jobs");
   StudyOptions one{false, true, 1}, two{false, true, 2};
-  const nlohmann::json a = run_study(s, base / "one", one);
-  const nlohmann::json b = run_study(s, base / "two", two);
+  const nlohmann::json a = run_chute_study(s, base / "one", one);
+  const nlohmann::json b = run_chute_study(s, base / "two", two);
   for (const char* d : {"smooth", "bionic"}) {
     SCOPED_TRACE(d);
     EXPECT_GT(a[d]["wear_volume_m3"].get<double>(), 0.0);
@@ -462,7 +462,7 @@ TEST(Study, CasesSideBySideGiveTheSameStudyAsOneAtATime) {
   const fs::path plot = base / "two" / "wear_vs_time.svg";
   if (fs::exists(plot)) {  // gnuplot is installed
     fs::remove(plot);
-    const nlohmann::json c = run_study(s, base / "two", two);
+    const nlohmann::json c = run_chute_study(s, base / "two", two);
     EXPECT_EQ(c["reduction_percent"], b["reduction_percent"]);
     EXPECT_TRUE(fs::exists(plot)) << "no wear-vs-time plot for read-back cases";
   }
@@ -479,13 +479,13 @@ TEST(Study, TheLastCaseTakesTheThreadsTheOthersFreed) {
   // when it ran alone on one thread.
   const StudySpec s = short_s3_study("share", "seeds = [1, 2]\n", 0.03, 0.01, 0.03);
   const fs::path base = scratch_dir("share");
-  const nlohmann::json one = run_study(s, base / "one", StudyOptions{false, true, 1});
+  const nlohmann::json one = run_chute_study(s, base / "one", StudyOptions{false, true, 1});
   fs::copy(base / "one", base / "two", fs::copy_options::recursive);
   fs::remove_all(base / "two" / "cases" / "abrasive_g2_fast_seed2");  // the last case runs again
   const int saved = omp_get_max_threads();
   omp_set_num_threads(2);
   testing::internal::CaptureStderr();
-  const nlohmann::json two = run_study(s, base / "two", StudyOptions{false, false, 2, 0});
+  const nlohmann::json two = run_chute_study(s, base / "two", StudyOptions{false, false, 2, 0});
   const std::string log = testing::internal::GetCapturedStderr();
   omp_set_num_threads(saved);
   fs::remove_all(base);
@@ -522,12 +522,12 @@ TEST(Study, CasesInALogSayHowFarTheyAre) {
   const fs::path base = scratch_dir("log");
   StudyOptions logged{false, false, 2, 1e-9}, silent{false, false, 2, 0};
   testing::internal::CaptureStderr();
-  run_study(s, base / "logged", logged);
+  run_chute_study(s, base / "logged", logged);
   const std::string a = testing::internal::GetCapturedStderr();
   testing::internal::CaptureStderr();
-  run_study(s, base / "silent", silent);
+  run_chute_study(s, base / "silent", silent);
   const std::string b = testing::internal::GetCapturedStderr();
-  EXPECT_THROW(run_study(s, base / "bad", StudyOptions{false, true, 1, -1}), InputError);
+  EXPECT_THROW(run_chute_study(s, base / "bad", StudyOptions{false, true, 1, -1}), InputError);
   EXPECT_FALSE(fs::exists(base / "bad"));  // refused before anything is written
   fs::remove_all(base);
   for (const char* c : {"loading_smooth fast seed 1: t = ", "abrasive_g2 fast seed 1: t = "}) {
@@ -569,7 +569,7 @@ TEST(Study, AFailedCaseDoesNotStopTheOthers) {
                            "sim_time_s = 0.06\nwindow_s = [0.02, 0.06]\ndt_s = 2e-3\n";
   const StudySpec s = study_from_toml_text(text, kStudies, "bad.toml");
   const fs::path dir = scratch_dir("bad");
-  EXPECT_THROW(run_study(s, dir, StudyOptions{false, true, 1}), InputError);
+  EXPECT_THROW(run_chute_study(s, dir, StudyOptions{false, true, 1}), InputError);
   std::ifstream in(dir / "failed_cases.json");
   ASSERT_TRUE(in.good());
   const nlohmann::json f = nlohmann::json::parse(in);

@@ -115,7 +115,7 @@ TEST(TomlReader, OneErrorFormatNamesFileKeyValueRule) {
             "in.toml: b = 2: unknown key (known here: a)");
   EXPECT_EQ(reader_error("a = \"x\"\n", [](TomlReader& r) { (void)r.number("a", 0); }),
             "in.toml: a = 'x': must be a number");
-  EXPECT_EQ(reader_error("[w]\nomega = -1\n", [](TomlReader& r) { (void)r.table("w").number("omega", 0, Range::positive("rad/s")); }),
+  EXPECT_EQ(reader_error("[w]\nomega = -1\n", [](TomlReader& r) { (void)r.table("w").number("omega", 0, NumberRange::positive("rad/s")); }),
             "in.toml: w.omega = -1: must be > 0 (rad/s)");
   EXPECT_EQ(reader_error("[[walls]]\n[[walls]]\n[walls.motion]\nomega = \"fast\"\n",
                          [](TomlReader& r) {
