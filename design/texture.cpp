@@ -201,14 +201,10 @@ std::vector<DesignRule> texture_rules(const TextureParams& p, const std::vector<
     for (const auto& t : r.lhs) varies(t.name) ? lhs.push_back(t) : void(lc += t.coef * parameter_mm(p, t.name));
     for (const auto& t : r.rhs) varies(t.name) ? rhs.push_back(t) : void(rc += t.coef * parameter_mm(p, t.name));
     if (lhs.empty() && rhs.empty()) continue;
-    DesignRule d;
-    d.name = r.name;
-    d.op = r.op;
-    d.expression = side_text(lhs, lc) + " " + r.op + " " + side_text(rhs, rc);
-    for (const auto& t : lhs) d.coef[t.name] += t.coef;
-    for (const auto& t : rhs) d.coef[t.name] -= t.coef;
-    d.constant = rc - lc;
-    out.push_back(std::move(d));
+    std::map<std::string, double> coef;
+    for (const auto& t : lhs) coef[t.name] += t.coef;
+    for (const auto& t : rhs) coef[t.name] -= t.coef;
+    out.push_back({r.name, side_text(lhs, lc) + " " + r.op + " " + side_text(rhs, rc), std::move(coef), r.op, rc - lc});
   }
   return out;
 }

@@ -155,3 +155,31 @@ TEST(TomlReader, SyntaxErrorsAndInFile) {
     EXPECT_STREQ(e.what(), "f.toml: k = 1: must be 2");  // named once
   }
 }
+
+TEST(TomlReader, TypeAndRangeRulesOfEveryKind) {
+  EXPECT_EQ(reader_error("n = 2.5\n", [](TomlReader& r) { (void)r.integer("n", 0); }),
+            "in.toml: n = 2.5: must be an integer");
+  EXPECT_EQ(reader_error("b = 1\n", [](TomlReader& r) { (void)r.boolean("b", false); }),
+            "in.toml: b = 1: must be true or false");
+  EXPECT_EQ(reader_error("s = 3\n", [](TomlReader& r) { (void)r.string("s", ""); }), "in.toml: s = 3: must be a string");
+  EXPECT_EQ(reader_error("", [](TomlReader& r) { (void)r.required_table("sim"); }),
+            "in.toml: sim = (missing): required table ([sim])");
+  EXPECT_EQ(reader_error("f = 1\n", [](TomlReader& r) { (void)r.number("f", 0.5, NumberRange::half_open(0, 1)); }),
+            "in.toml: f = 1: must lie in [0, 1)");
+  EXPECT_EQ(reader_error("a = 90.5\n", [](TomlReader& r) { (void)r.number("a", 0, NumberRange::closed(0, 90, "deg")); }),
+            "in.toml: a = 90.5: must lie in [0, 90] (deg)");
+  EXPECT_EQ(reader_error("k = -1\n", [](TomlReader& r) { (void)r.number("k", 0, NumberRange::non_negative()); }),
+            "in.toml: k = -1: must be >= 0");
+  // A fallback outside the rule is the caller's own value: it is checked too.
+  EXPECT_EQ(reader_error("", [](TomlReader& r) { (void)r.number("p", 0, NumberRange::open(0, 1)); }),
+            "in.toml: p = 0: must lie in (0, 1)");
+  // The keys read so far, lazily or up front, are the allowed list.
+  EXPECT_EQ(reader_error("[t]\nx = 1\nzz = 2\n",
+                         [](TomlReader& r) {
+                           TomlReader t = r.table("t");
+                           (void)t.number("x", 0);
+                           (void)t.string("name", "");
+                           t.finish();
+                         }),
+            "in.toml: t.zz = 2: unknown key (known here: name, x)");
+}
