@@ -97,7 +97,7 @@ class TomlReader {
   const toml::node* get(const std::string& key);
   /// Counts a key as read without reading it (a key another part reads).
   void mark(const std::string& key) { seen_.insert(key); }
-  /// Rejects now every key not in `keys` (for a table whose keys are known
+  /// Rejects at once every key not in `keys` (for a table whose keys are known
   /// up front: a typo is reported before any other rule); the keys count
   /// as read.
   void expect_keys(std::initializer_list<const char*> keys);
