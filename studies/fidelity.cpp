@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "optimize/evaluator.hpp"
+#include "util/toml_reader.hpp"
 #include "util/error.hpp"
 
 namespace bionicwear::studies {
@@ -92,7 +92,7 @@ nlohmann::json fidelity_to_json(const FidelitySettings& f) {
   return j;
 }
 
-FidelitySpec read_fidelity(opt::KeyChecker& k, ChuteScenario s, Fidelity level) {
+FidelitySpec read_fidelity(TomlReader& k, ChuteScenario s, Fidelity level) {
   FidelitySpec spec;
   spec.scenario = s;
   spec.level = level;

@@ -10,8 +10,8 @@
 
 #include "studies/fidelity.hpp"
 
-namespace bionicwear::opt {
-class KeyChecker;
+namespace bionicwear {
+class TomlReader;
 }
 
 namespace bionicwear::studies {
@@ -66,7 +66,7 @@ OperatingPoint s4_operating_point();
 /// the key by the checker's prefix (operating.feed_kg_s,
 /// objective.operating[1].feed_kg_s).  Does not call k.finish(): a caller
 /// may read keys of its own from the same table.
-void read_operating_point(opt::KeyChecker& k, ChuteScenario scenario, OperatingPoint& op);
+void read_operating_point(TomlReader& k, ChuteScenario scenario, OperatingPoint& op);
 /// Every field (provenance, cache keys).
 nlohmann::json operating_point_to_json(const OperatingPoint& op);
 
