@@ -23,6 +23,7 @@
 #include "studies/chute_objective.hpp"
 #include "studies/operating.hpp"
 #include "studies/study.hpp"
+#include "helpers.hpp"
 
 using namespace bionicwear;
 using namespace bionicwear::opt;
@@ -32,12 +33,7 @@ namespace {
 
 const fs::path kStudies = fs::path(BIONICWEAR_SOURCE_DIR) / "studies";
 
-std::string read_text(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::read_text;
 
 /// The shipped robust study with `from` replaced by `to` (once), parsed.
 Study mo_study(const std::string& from = {}, const std::string& to = {}) {

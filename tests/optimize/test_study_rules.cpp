@@ -15,6 +15,7 @@
 #include "optimize/study.hpp"
 #include "studies/chute_objective.hpp"
 #include "util/error.hpp"
+#include "helpers.hpp"
 
 using namespace bionicwear;
 using namespace bionicwear::opt;
@@ -24,12 +25,7 @@ namespace {
 
 const fs::path kStudies = fs::path(BIONICWEAR_SOURCE_DIR) / "studies";
 
-std::string read_text(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::read_text;
 
 /// The shipped study `name` with `from` replaced by `to` (when given), parsed.
 Study shipped(const std::string& name, const std::string& from = {}, const std::string& to = {}) {
