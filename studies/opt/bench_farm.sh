@@ -1,9 +1,9 @@
 #!/bin/bash
 # Farm benchmark (docs/benchmarks.md, "MPI farm"): one study run on 1 rank
 # and on 2 ranks, REPS times each, alternating.  Prints per run the run wall,
-# the evaluations' summed wall and the coordinator's time, and the speed-up
-# of the candidates' batch (run wall less the smooth baselines, which run
-# before the first batch).
+# the evaluations' summed and mean wall (a mean that grows with the ranks:
+# the evaluations slow each other down, e.g. sharing memory bandwidth) and
+# the coordinator's time.
 # Usage: bench_farm.sh [path/to/bionicwear] [study.toml] [REPS]
 #   default study: bench_sleep_sweep.toml (8 candidates x 0.5 s sleep)
 #   the DEM:       bench_farm_dem.toml (one NSGA-II generation of 8 chute cases)
@@ -30,19 +30,12 @@ for rep in $(seq 1 "$REPS"); do
 import json, sys
 out, n, t0, t1 = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
 s = json.load(open(f"{out}/summary.json"))
-base = cand = 0.0
-ncand = 0
+walls = []
 for line in open(f"{out}/history.jsonl"):
     r = json.loads(line)
-    w = r.get("eval", {}).get("wall_s", 0.0) or 0.0
-    if r.get("kind") == "baseline":
-        base += w
-    else:
-        cand += w
-        ncand += 1
-batch = s["wall_s"] - base
-print(f"ranks {n}: run wall {s['wall_s']:.2f} s (process {t1 - t0:.2f} s), baselines {base:.2f} s, "
-      f"{ncand} candidates: batch wall {batch:.2f} s, eval sum {cand:.2f} s, "
+    walls.append(r.get("eval", {}).get("wall_s", 0.0) or 0.0)
+print(f"ranks {n}: run wall {s['wall_s']:.2f} s (process {t1 - t0:.2f} s), {len(walls)} evaluations: "
+      f"summed {sum(walls):.2f} s, mean {sum(walls) / max(1, len(walls)):.2f} s, "
       f"coordinator {s['coordinator_s'] * 1000:.1f} ms", flush=True)
 PY
   done
