@@ -468,17 +468,15 @@ ChuteCaseResult run_chute_case_once(const design::DesignParams& params, const Op
     if (warm->max_overlap_fraction >= 0 || (warm->slice_width_m > 0 && warm->slice_width_m != geo.width_m)) {
       const double rmax = *std::max_element(op.radii_m.begin(), op.radii_m.end());
       laid = *warm;
+      std::size_t cut = 0, overlapping = 0;
       laid_particles = geo.slice && warm->slice_width_m > 0
                            ? relay_periodic_slice(*warm->particles, warm->slice_width_m, geo.width_m,
-                                                  std::max(0.0, warm->max_overlap_fraction))
+                                                  std::max(0.0, warm->max_overlap_fraction), &cut)
                            : *warm->particles;
       if (warm->max_overlap_fraction >= 0)
-        drop_wall_overlaps(laid_particles, geo.mesh, warm->max_overlap_fraction, 2 * rmax,
-                           geo.slice ? geo.width_m : 0.0);
-      const double before = geo.slice && warm->slice_width_m > 0
-                                ? static_cast<double>(warm->particles->size()) * geo.width_m / warm->slice_width_m
-                                : static_cast<double>(warm->particles->size());
-      res.warm_dropped = static_cast<std::size_t>(std::max(0.0, std::round(before) - static_cast<double>(laid_particles.size())));
+        overlapping = drop_wall_overlaps(laid_particles, geo.mesh, warm->max_overlap_fraction, 2 * rmax,
+                                         geo.slice ? geo.width_m : 0.0);
+      res.warm_dropped = cut + overlapping;
       laid.particles = &laid_particles;
       warm = &laid;
     }

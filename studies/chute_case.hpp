@@ -136,7 +136,7 @@ struct ChuteCaseResult {
   double simulated_time_s = 0;          ///< DEM time simulated (a warm start: re-settle + window)
   bool warm_start = false;              ///< continued from a stored particle state
   std::string warm_source;              ///< WarmStart::source
-  std::size_t warm_dropped = 0;         ///< particles of the state left out (overlaps, the slice's cut)
+  std::size_t warm_dropped = 0;         ///< particles of the state left out: overlapping the wall or, at the slice's cut, a neighbour
   std::vector<CaseParticle> final_particles;  ///< the state at the end (for the next warm start)
   double dt_s = 0;                      ///< the DEM step of the run kept
   std::vector<StepRetry> step_retries;  ///< the runs that blew up before it (reduced-step reruns)

@@ -11,7 +11,8 @@ namespace bionicwear::studies {
 using dem::Vec3;
 
 std::vector<CaseParticle> relay_periodic_slice(const std::vector<CaseParticle>& ps, double from, double to,
-                                               double max_overlap_fraction) {
+                                               double max_overlap_fraction, std::size_t* dropped) {
+  if (dropped) *dropped = 0;
   if (from == to) return ps;
   std::vector<CaseParticle> out;
   const int copies = static_cast<int>(std::ceil(0.5 * to / from)) + 1;
@@ -44,6 +45,7 @@ std::vector<CaseParticle> relay_periodic_slice(const std::vector<CaseParticle>& 
   kept.reserve(out.size());
   for (std::size_t i = 0; i < out.size(); ++i)
     if (!drop[i]) kept.push_back(out[i]);
+  if (dropped) *dropped = out.size() - kept.size();
   return kept;
 }
 

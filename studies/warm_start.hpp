@@ -23,10 +23,11 @@ namespace bionicwear::studies {
 /// tiled copies shifted by multiples of `from`, those with y in the new
 /// slice kept; then, of two particles overlapping across the new boundary
 /// by more than `max_overlap_fraction` of the smaller radius, the later one
-/// dropped.  from == to returns `ps` unchanged.
+/// dropped (counted in `*dropped` when given).  from == to returns `ps`
+/// unchanged.
 /// @pre from > 0, to > 0, every y in [-from/2, from/2].
 std::vector<CaseParticle> relay_periodic_slice(const std::vector<CaseParticle>& ps, double from, double to,
-                                               double max_overlap_fraction);
+                                               double max_overlap_fraction, std::size_t* dropped = nullptr);
 
 /// Removes from `ps` the particles that `wall` overlaps by more than
 /// `max_overlap_fraction` x their radius and, in a slice, those whose centre

@@ -74,8 +74,10 @@ TEST(WarmStart, TheCutDropsOneOfEachPairThatOverlapsAcrossTheNewBoundary) {
   const auto ps = rows(0.030, 0.0025, 0.001, 2);
   // 44 mm: 18 per row fit, but the last and the first are 1.5 mm apart
   // across the boundary, 0.5 mm = 50 % of r overlapping: one goes.
-  const auto relaid = studies::relay_periodic_slice(ps, 0.030, 0.044, 0.05);
+  std::size_t cut = 0;
+  const auto relaid = studies::relay_periodic_slice(ps, 0.030, 0.044, 0.05, &cut);
   EXPECT_EQ(relaid.size(), 2u * 17u);
+  EXPECT_EQ(cut, 2u);
   EXPECT_GE(min_gap_across(relaid, 0.044), -0.05 * 0.001);
   // A tolerance above the overlap keeps them.
   EXPECT_EQ(studies::relay_periodic_slice(ps, 0.030, 0.044, 0.6).size(), 2u * 18u);
