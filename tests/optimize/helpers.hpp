@@ -64,6 +64,19 @@ inline std::string read_text(const std::string& f) {
   ss << in.rdbuf();
   return ss.str();
 }
+/// The shipped study studies/`name` with the first `from` replaced by `to`
+/// (when given), parsed for `optimize`.  Objectives it names must be
+/// registered first.
+inline Study shipped_study(const std::string& name, const std::string& from = {}, const std::string& to = {}) {
+  const std::string file = source("studies/" + name);
+  std::string text = read_text(file);
+  if (!from.empty()) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in " + name);
+    text.replace(at, from.size(), to);
+  }
+  return parse_study(toml::parse(text), file, "optimize");
+}
 inline nlohmann::json read_json(const std::string& f) {
   std::ifstream in(f);
   return nlohmann::json::parse(in);

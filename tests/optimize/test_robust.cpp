@@ -38,13 +38,7 @@ using test::read_text;
 /// The shipped robust study with `from` replaced by `to` (once), parsed.
 Study mo_study(const std::string& from = {}, const std::string& to = {}) {
   studies::register_chute_objectives();
-  std::string text = read_text(kStudies / "opt_abrasive_mo.toml");
-  if (!from.empty()) {
-    const auto at = text.find(from);
-    if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in opt_abrasive_mo.toml");
-    text.replace(at, from.size(), to);
-  }
-  return parse_study(toml::parse(text), kStudies / "opt_abrasive_mo.toml", "optimize");
+  return test::shipped_study("opt_abrasive_mo.toml", from, to);
 }
 
 std::string mo_error(const std::string& from, const std::string& to) {

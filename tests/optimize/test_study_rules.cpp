@@ -19,24 +19,13 @@
 
 using namespace bionicwear;
 using namespace bionicwear::opt;
-namespace fs = std::filesystem;
 
 namespace {
-
-const fs::path kStudies = fs::path(BIONICWEAR_SOURCE_DIR) / "studies";
-
-using test::read_text;
 
 /// The shipped study `name` with `from` replaced by `to` (when given), parsed.
 Study shipped(const std::string& name, const std::string& from = {}, const std::string& to = {}) {
   studies::register_chute_objectives();
-  std::string text = read_text(kStudies / name);
-  if (!from.empty()) {
-    const auto at = text.find(from);
-    if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in " + name);
-    text.replace(at, from.size(), to);
-  }
-  return parse_study(toml::parse(text), kStudies / name, "optimize");
+  return test::shipped_study(name, from, to);
 }
 
 /// The rules as "coefficients | constant" lines, comparable across texts.
