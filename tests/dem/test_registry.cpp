@@ -2,6 +2,7 @@
 // through parsing and printing, and the wear slot books what it names.
 #include <gtest/gtest.h>
 
+#include <numeric>
 #include <set>
 #include <string>
 #include <utility>
@@ -80,11 +81,7 @@ TriangleWear slide(WearPart wear) {
   sys.run_steps(2000);
   return sys.walls()[0].wear;
 }
-double sum(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s;
-}
+double sum(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 }  // namespace
 
 TEST(Registry, WearSlotBooksWhatItNames) {
