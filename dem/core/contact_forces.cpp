@@ -18,15 +18,16 @@ namespace {
 constexpr size_t kBlock = 64;
 }  // namespace
 
-void ContactForces::prepare(size_t n, size_t np, int nt) {
+void ContactForces::prepare(size_t n, int nt) {
   wear_.clear(nt);
-  if (nb_out_.size() < np) nb_out_.resize(np);
   if (thread_out_.size() < static_cast<size_t>(nt)) {
     thread_out_.resize(static_cast<size_t>(nt));
-    thread_out_k_.resize(static_cast<size_t>(nt));
+    thread_out_j_.resize(static_cast<size_t>(nt));
+    thread_touch_.resize(static_cast<size_t>(nt));
   }
   out_base_.assign(static_cast<size_t>(nt) + 1, 0);
   if (touch_n_.size() != n) touch_n_.resize(n, 0);
+  own_first_.resize(n + 1);
   const size_t nblk = (n + kBlock - 1) / kBlock;
   cost1_.resize(nblk + 1);
   cost2_.resize(nblk + 1);
@@ -67,78 +68,114 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
           std::min(n, r2.second * kBlock)};
 }
 
-// The contact law on the entries of particles [lo1, hi1): separated pairs
-// lose their history, touching ones get a slot in my_out (and, with
-// several threads, their entry in my_k).  Returns the touching pairs.
-int64_t ContactForces::pair_forces(const Share& sh, bool several, const ForceContext& c,
-                                   std::vector<PairOut>& my_out, std::vector<uint32_t>& my_k) {
+// The touching entries of particles [lo1, hi1), in entry order: a pair
+// that has separated loses its history, a touching one is flagged and
+// listed.  Particle i's own slots start at own_first_[i] (counted from the
+// thread's first; pack_slots adds the thread's base).  Returns the
+// touching pairs.
+int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch) {
+  const Particles& P = c.P;
+  PairList& L = c.pairs;
+  const Periodic per(c.prm);
+  const Vec3* x = P.x.data();
+  const double* r = P.r.data();
+  const uint32_t* nb_j = L.nb_j.data();
+  uint8_t* touch = L.nb_touch.data();
+  const size_t first = my_touch.size();
+  for (size_t i = sh.lo1; i < sh.hi1; ++i) {
+    const Vec3 xi = x[i];
+    const double ri = r[i];
+    const size_t before = my_touch.size();
+    own_first_[i] = static_cast<uint32_t>(before - first);
+    for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
+      const uint32_t j = nb_j[k];
+      const double rs = ri + r[j];
+      if (norm2(per.min_image(xi - x[j])) < rs * rs) {
+        touch[k] = 1;
+        my_touch.push_back({static_cast<uint32_t>(i), k});
+      } else if (touch[k]) {
+        touch[k] = 0;
+        L.nb_xi[k] = Vec3{};
+      }
+    }
+    touch_n_[i] = static_cast<uint16_t>(std::min<size_t>(my_touch.size() - before, 0xffff));
+  }
+  return static_cast<int64_t>(my_touch.size() - first);
+}
+
+// The contact law on the touching entries (in their order): one slot of
+// my_out each, its second particle in my_j.
+void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch,
+                                std::vector<PairOut>& my_out, std::vector<uint32_t>& my_j) {
   Particles& P = c.P;
   PairList& L = c.pairs;
   const Periodic per(c.prm);
   const double dt = c.prm.dt;
   const ContactModel& model = c.prm.model;
   const double ovl = c.prm.max_overlap_fraction;
-  int64_t my_contacts = 0;
-  for (size_t i = sh.lo1; i < sh.hi1; ++i) {
-    const Vec3 xi = P.x[i];
-    const double ri = P.r[i];
-    uint32_t touching = 0;
-    for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
-      const uint32_t j = L.nb_j[k];
-      const Vec3 d = per.min_image(xi - P.x[j]);
-      const double rs = ri + P.r[j];
-      const double d2 = norm2(d);
-      if (d2 >= rs * rs) {
-        if (L.nb_touch[k]) {
-          L.nb_touch[k] = 0;
-          L.nb_xi[k] = Vec3{};
-        }
-        continue;
-      }
-      ++touching;
-      L.nb_touch[k] = 1;
-      const double dist = std::sqrt(d2);
-      const Vec3 nrm = d / dist;
-      const double delta = rs - dist;
-      if (delta > ovl * std::min(ri, P.r[j])) P.blowup[i] = kBlowupOverlap;
-      const double ai = ri - 0.5 * delta, aj = P.r[j] - 0.5 * delta;
-      ContactGeometry geo;
-      geo.n = nrm;
-      geo.overlap = delta;
-      geo.r_eff = ri * P.r[j] / rs;
-      geo.m_eff = P.m[i] * P.m[j] / (P.m[i] + P.m[j]);
-      const double Ii = 0.4 * P.m[i] * ri * ri, Ij = 0.4 * P.m[j] * P.r[j] * P.r[j];
-      geo.inertia_eff = Ii * Ij / (Ii + Ij);
-      geo.v_rel = (P.v[i] - cross(P.w[i], nrm) * ai) - (P.v[j] + cross(P.w[j], nrm) * aj);
-      geo.w_rel = P.w[i] - P.w[j];
-      const PairCoeffs& pc = c.mats.coeffs(P.mat[i], P.mat[j]);
-      const ContactForce cf = evaluate_contact(model, geo, pc, L.nb_xi[k], dt);
-      // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
-      const Vec3 nxf = cross(nrm, cf.force);
-      nb_out_[k] = static_cast<uint32_t>(my_out.size());
-      my_out.push_back({cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque});
-      if (several) my_k.push_back(k);
-    }
-    touch_n_[i] = static_cast<uint16_t>(std::min<uint32_t>(touching, 0xffff));
-    my_contacts += touching;
+  my_out.resize(my_touch.size());
+  my_j.resize(my_touch.size());
+  for (size_t s = 0; s < my_touch.size(); ++s) {
+    const uint32_t i = my_touch[s].i, k = my_touch[s].k;
+    const uint32_t j = L.nb_j[k];
+    const double ri = P.r[i], rj = P.r[j];
+    const Vec3 d = per.min_image(P.x[i] - P.x[j]);
+    const double rs = ri + rj;
+    const double dist = std::sqrt(norm2(d));
+    const Vec3 nrm = d / dist;
+    const double delta = rs - dist;
+    if (delta > ovl * std::min(ri, rj)) P.blowup[i] = kBlowupOverlap;
+    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+    ContactGeometry geo;
+    geo.n = nrm;
+    geo.overlap = delta;
+    geo.r_eff = ri * rj / rs;
+    geo.m_eff = P.m[i] * P.m[j] / (P.m[i] + P.m[j]);
+    const double Ii = 0.4 * P.m[i] * ri * ri, Ij = 0.4 * P.m[j] * rj * rj;
+    geo.inertia_eff = Ii * Ij / (Ii + Ij);
+    geo.v_rel = (P.v[i] - cross(P.w[i], nrm) * ai) - (P.v[j] + cross(P.w[j], nrm) * aj);
+    geo.w_rel = P.w[i] - P.w[j];
+    const PairCoeffs& pc = c.mats.coeffs(P.mat[i], P.mat[j]);
+    const ContactForce cf = evaluate_contact(model, geo, pc, L.nb_xi[k], dt);
+    // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
+    const Vec3 nxf = cross(nrm, cf.force);
+    my_out[s] = {cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque};
+    my_j[s] = j;
   }
-  return my_contacts;
 }
 
 // Several threads: their slots packed into one array, in thread order, and
-// the entries' slot numbers offset to match.  Ends with a barrier.
-void ContactForces::pack_slots(int tid, int nt, const std::vector<PairOut>& my_out,
-                               const std::vector<uint32_t>& my_k) {
+// their particles' first slots offset to match.  Ends with a barrier.
+void ContactForces::pack_slots(int tid, int nt, const Share& sh) {
 #pragma omp barrier
 #pragma omp single
   {
     for (int t = 0; t < nt; ++t) out_base_[t + 1] = out_base_[t] + thread_out_[static_cast<size_t>(t)].size();
     out_.resize(out_base_[static_cast<size_t>(nt)]);
+    out_j_.resize(out_.size());
   }
   const size_t base = out_base_[static_cast<size_t>(tid)];
+  const auto& my_out = thread_out_[static_cast<size_t>(tid)];
+  const auto& my_j = thread_out_j_[static_cast<size_t>(tid)];
   std::copy(my_out.begin(), my_out.end(), out_.begin() + static_cast<std::ptrdiff_t>(base));
-  for (uint32_t k : my_k) nb_out_[k] += static_cast<uint32_t>(base);
+  std::copy(my_j.begin(), my_j.end(), out_j_.begin() + static_cast<std::ptrdiff_t>(base));
+  for (size_t i = sh.lo1; i < sh.hi1; ++i) own_first_[i] += static_cast<uint32_t>(base);
 #pragma omp barrier
+}
+
+// The reverse touch index from the slots' second particles (slots are in
+// ascending first particle, so each particle's reverse slots are too), and
+// own_first_[n] closing the own slots.
+void ContactForces::build_reverse_touch(size_t n, const uint32_t* slot_j, size_t nslots) {
+  own_first_[n] = static_cast<uint32_t>(nslots);
+  rev_first_.assign(n + 1, 0);
+  for (size_t s = 0; s < nslots; ++s) ++rev_first_[slot_j[s] + 1];
+  for (size_t i = 0; i < n; ++i) rev_first_[i + 1] += rev_first_[i];
+  rev_slot_.resize(nslots);
+  for (size_t s = 0; s < nslots; ++s) rev_slot_[rev_first_[slot_j[s]]++] = static_cast<uint32_t>(s);
+  // the fill moved each start to the next's; shift back
+  for (size_t i = n; i > 0; --i) rev_first_[i] = rev_first_[i - 1];
+  rev_first_[0] = 0;
 }
 
 // Each particle of [lo2, hi2): gravity and body force, own pairs, reverse
@@ -147,7 +184,6 @@ void ContactForces::pack_slots(int tid, int nt, const std::vector<PairOut>& my_o
 int ContactForces::gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c,
                           std::vector<WearRecord>& rec, int64_t& my_walls) {
   Particles& P = c.P;
-  const PairList& L = c.pairs;
   WallContacts& W = c.wc;
   const Vec3 g = c.prm.gravity;
   const double hdt = 0.5 * c.prm.dt;
@@ -156,16 +192,13 @@ int ContactForces::gather(const Share& sh, bool kick, const PairOut* outp, const
   for (size_t i = sh.lo2; i < sh.hi2; ++i) {
     Vec3 F = g * P.m[i] + P.bf[i];
     Vec3 T;
-    for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
-      if (!L.nb_touch[k]) continue;
-      const PairOut& o = outp[nb_out_[k]];
+    for (uint32_t s = own_first_[i]; s < own_first_[i + 1]; ++s) {
+      const PairOut& o = outp[s];
       F += o.f;
       T += o.ti;
     }
-    for (uint32_t q = L.rev_start[i]; q < L.rev_start[i + 1]; ++q) {
-      const uint32_t k = L.rev_k[q];
-      if (!L.nb_touch[k]) continue;
-      const PairOut& o = outp[nb_out_[k]];
+    for (uint32_t q = rev_first_[i]; q < rev_first_[i + 1]; ++q) {
+      const PairOut& o = outp[rev_slot_[q]];
       F -= o.f;
       T += o.tj;
     }
@@ -195,21 +228,28 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
   int bad = 0;
   int64_t pair_contacts = 0, wall_contacts = 0;
   const int nt = omp_get_max_threads();
-  prepare(n, c.pairs.nb_j.size(), nt);
+  prepare(n, nt);
 #pragma omp parallel if (n >= c.prm.parallel_min)
   {
     const int tid = thread_id();
     const int nth = omp_get_num_threads();
     const bool several = nth > 1;
+    std::vector<Touch>& my_touch = thread_touch_[static_cast<size_t>(tid)];
     std::vector<PairOut>& my_out = thread_out_[static_cast<size_t>(tid)];
-    std::vector<uint32_t>& my_k = thread_out_k_[static_cast<size_t>(tid)];
-    my_out.clear();
-    my_k.clear();
+    std::vector<uint32_t>& my_j = thread_out_j_[static_cast<size_t>(tid)];
+    my_touch.clear();
     const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n, 0, n};
-    const int64_t my_contacts = pair_forces(sh, several, c, my_out, my_k);
+    const int64_t my_contacts = find_touching(sh, c, my_touch);
+    pair_forces(c, my_touch, my_out, my_j);
 #pragma omp atomic
     pair_contacts += my_contacts;
-    if (several) pack_slots(tid, nt, my_out, my_k);
+    if (several) {
+      pack_slots(tid, nt, sh);
+#pragma omp single
+      build_reverse_touch(n, out_j_.data(), out_j_.size());
+    } else {
+      build_reverse_touch(n, my_j.data(), my_j.size());
+    }
     const PairOut* outp = several ? out_.data() : my_out.data();
     int64_t my_walls = 0;
     const int my_bad = gather(sh, kick, outp, c, wear_.thread_rec[static_cast<size_t>(tid)], my_walls);
@@ -230,7 +270,11 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
 
 size_t ContactForces::memory_bytes() const {
   auto b = [](const auto& q) { return q.capacity() * sizeof(q[0]); };
-  return b(touch_n_) + b(nb_out_) + b(out_);
+  size_t bytes = b(touch_n_) + b(own_first_) + b(rev_first_) + b(rev_slot_) + b(out_) + b(out_j_);
+  for (const auto& v : thread_touch_) bytes += b(v);
+  for (const auto& v : thread_out_) bytes += b(v);
+  for (const auto& v : thread_out_j_) bytes += b(v);
+  return bytes;
 }
 
 }  // namespace bionicwear::dem

@@ -1,15 +1,18 @@
 #pragma once
 // ContactForces: the force evaluation of a step.
 //
-//  1. pair forces: each thread evaluates the contact law on its share of
-//     the pair list's entries, the touching pairs' forces and torques
+//  1. pair forces: each thread finds the touching entries of its share
+//     of the pair list (a short loop over every entry: distance only), then
+//     evaluates the contact law on those alone, their forces and torques
 //     packed in entry order (PairOut);
-//  2. gather: each particle's force is its gravity and body force, then its
+//  2. the touching pairs indexed by their second particle (the reverse
+//     touch index, ascending first particle);
+//  3. gather: each particle's force is its gravity and body force, then its
 //     own pairs, then its reverse pairs (ascending index), then its wall
 //     contacts (WallContacts::resolve) -- a fixed order, so that results
 //     do not depend on the thread count or on when the list is rebuilt;
 //     with `kick` the second half kick of velocity Verlet follows;
-//  3. the wear records are booked in particle order (WearBook).
+//  4. the wear records are booked in particle order (WearBook).
 // The threads' shares are weighed by the last step's contacts; they never
 // change a result.
 #include <cstddef>
@@ -48,31 +51,42 @@ class ContactForces {
   struct PairOut {
     Vec3 f, ti, tj;  ///< force on i; torques on i and on j
   };
+  struct Touch {
+    uint32_t i, k;  ///< first particle, entry
+  };
   /// A thread's particles [lo1, hi1) of the pair loop and [lo2, hi2) of the gather.
   struct Share {
     size_t lo1, hi1, lo2, hi2;
   };
-  void prepare(size_t n, size_t np, int nt);
+  void prepare(size_t n, int nt);
   Share weigh_shares(int tid, int nth, const ForceContext& c);
-  int64_t pair_forces(const Share& sh, bool several, const ForceContext& c, std::vector<PairOut>& my_out,
-                      std::vector<uint32_t>& my_k);
-  void pack_slots(int tid, int nt, const std::vector<PairOut>& my_out, const std::vector<uint32_t>& my_k);
+  int64_t find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch);
+  void pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, std::vector<PairOut>& my_out,
+                   std::vector<uint32_t>& my_j);
+  void pack_slots(int tid, int nt, const Share& sh);
+  void build_reverse_touch(size_t n, const uint32_t* slot_j, size_t nslots);
   int gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c, std::vector<WearRecord>& rec,
              int64_t& my_walls);
 
-  /// Slot of each touching entry in the packed results (valid where
-  /// nb_touch is set).  Packing keeps the gather's reads in a small array
-  /// (a chute touches ~1 in 8 of its listed pairs).
-  std::vector<uint32_t> nb_out_;
+  /// First slot of each particle's own touching pairs in the packed
+  /// results (n + 1 entries: particle i's are own_first_[i] ..
+  /// own_first_[i + 1]).  Packing keeps the gather's reads in a small
+  /// array (a chute touches ~1 in 8 of its listed pairs).
+  std::vector<uint32_t> own_first_;
+  /// Reverse touch index: the slots whose second particle is j are
+  /// rev_slot_[rev_first_[j] .. rev_first_[j + 1]), ascending first particle.
+  std::vector<uint32_t> rev_first_, rev_slot_;
   /// Touching pairs of each particle at the last step and the blocks' cost
   /// prefixes built from them: a balance hint for the threads' shares only
   /// (stale after a re-sort until the next step; never changes a result).
   std::vector<uint16_t> touch_n_;
   std::vector<double> cost1_, cost2_;
-  std::vector<PairOut> out_;                         ///< all threads' slots (several threads)
-  std::vector<std::vector<PairOut>> thread_out_;     ///< each thread's slots
-  std::vector<std::vector<uint32_t>> thread_out_k_;  ///< the entries they belong to
-  std::vector<size_t> out_base_;                     ///< each thread's first slot in out_
+  std::vector<PairOut> out_;                          ///< all threads' slots (several threads)
+  std::vector<uint32_t> out_j_;                       ///< their second particles
+  std::vector<std::vector<Touch>> thread_touch_;      ///< each thread's touching entries
+  std::vector<std::vector<PairOut>> thread_out_;      ///< each thread's slots
+  std::vector<std::vector<uint32_t>> thread_out_j_;   ///< their second particles
+  std::vector<size_t> out_base_;                      ///< each thread's first slot in out_
   WearBook wear_;
 };
 
