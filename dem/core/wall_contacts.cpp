@@ -174,6 +174,17 @@ struct Candidate {
 };
 constexpr int kMaxCand = 32;
 
+/// Stack room for N entries of T left uninitialised (Vec3 members would
+/// otherwise zero the whole array on every call; entries are written
+/// before they are read).
+template <class T, int N>
+struct Scratch {
+  union {
+    T v[N];
+  };
+  Scratch() {}
+};
+
 /// An accepted contact's data for its wear record.
 struct Pending {
   Vec3 n, arm, v_rel, ft;
@@ -424,7 +435,8 @@ void WallContacts::resolve(size_t i, Particles& P, const std::vector<Wall>& wall
     ns[i] = 0;
     return;
   }
-  Candidate cand[kMaxCand];
+  Scratch<Candidate, kMaxCand> cs;
+  Candidate* cand = cs.v;
   const int nc = touching_candidates(*this, i, P, walls, prm, cand);
   if (nc == 0) {
     ns[i] = 0;
@@ -433,7 +445,8 @@ void WallContacts::resolve(size_t i, Particles& P, const std::vector<Wall>& wall
   const double tol = 1e-9 + 1e-6 * P.r[i];
   int acc[kMaxCand];
   const int na = accept_contacts(cand, nc, tol, walls, prm, acc);
-  Pending pend[kMaxWallContacts];
+  Scratch<Pending, kMaxWallContacts> ps;
+  Pending* pend = ps.v;
   accepted_forces(i, cand, acc, na, nprev, own, P, walls, mats, prm, pend, F, T);
   record_wear(i, cand, nc, pend, na, tol, P, walls, mats, prm, F, T, rec, contacts);
   ns[i] = static_cast<uint8_t>(na);
