@@ -51,8 +51,7 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
     }
     const double nb = L.nb_start[e] - L.nb_start[s];
     cost1_[b + 1] = 2.0 * static_cast<double>(e - s) + nb + 8 * touch;
-    cost2_[b + 1] = 4.0 * static_cast<double>(e - s) + nb + (L.rev_start[e] - L.rev_start[s]) +
-                    3.0 * (W.wc_start[e] - W.wc_start[s]) + 2 * touch + 20 * walls;
+    cost2_[b + 1] = 4.0 * static_cast<double>(e - s) + 3.0 * (W.wc_start[e] - W.wc_start[s]) + 4 * touch + 20 * walls;
   }
 #pragma omp single
   {
