@@ -20,11 +20,7 @@ constexpr size_t kBlock = 64;
 
 void ContactForces::prepare(size_t n, int nt) {
   wear_.clear(nt);
-  if (thread_out_.size() < static_cast<size_t>(nt)) {
-    thread_out_.resize(static_cast<size_t>(nt));
-    thread_out_j_.resize(static_cast<size_t>(nt));
-    thread_touch_.resize(static_cast<size_t>(nt));
-  }
+  if (thread_touch_.size() < static_cast<size_t>(nt)) thread_touch_.resize(static_cast<size_t>(nt));
   out_base_.assign(static_cast<size_t>(nt) + 1, 0);
   if (touch_n_.size() != n) touch_n_.resize(n, 0);
   own_first_.resize(n + 1);
@@ -70,7 +66,7 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
 // The touching entries of particles [lo1, hi1), in entry order: a pair
 // that has separated loses its history, a touching one is flagged and
 // listed.  Particle i's own slots start at own_first_[i] (counted from the
-// thread's first; pack_slots adds the thread's base).  Returns the
+// thread's first; place_slots adds the thread's base).  Returns the
 // touching pairs.
 int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch) {
   const Particles& P = c.P;
@@ -103,17 +99,15 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
 }
 
 // The contact law on the touching entries (in their order): one slot of
-// my_out each, its second particle in my_j.
-void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch,
-                                std::vector<PairOut>& my_out, std::vector<uint32_t>& my_j) {
+// `out` each, its second particle in `out_j`.
+void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out,
+                                uint32_t* out_j) {
   Particles& P = c.P;
   PairList& L = c.pairs;
   const Periodic per(c.prm);
   const double dt = c.prm.dt;
   const ContactModel& model = c.prm.model;
   const double ovl = c.prm.max_overlap_fraction;
-  my_out.resize(my_touch.size());
-  my_j.resize(my_touch.size());
   for (size_t s = 0; s < my_touch.size(); ++s) {
     const uint32_t i = my_touch[s].i, k = my_touch[s].k;
     const uint32_t j = L.nb_j[k];
@@ -138,28 +132,24 @@ void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>&
     const ContactForce cf = evaluate_contact(model, geo, pc, L.nb_xi[k], dt);
     // torque on i: (-ai n) x F + M_r ; on j: (aj n) x (-F) - M_r
     const Vec3 nxf = cross(nrm, cf.force);
-    my_out[s] = {cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque};
-    my_j[s] = j;
+    out[s] = {cf.force, nxf * (-ai) + cf.roll_torque, nxf * (-aj) - cf.roll_torque};
+    out_j[s] = j;
   }
 }
 
-// Several threads: their slots packed into one array, in thread order, and
-// their particles' first slots offset to match.  Ends with a barrier.
-void ContactForces::pack_slots(int tid, int nt, const Share& sh) {
+// Every thread's first slot (its touching entries follow the earlier
+// threads'), the slot arrays sized, and its particles' first slots offset
+// to match.  Ends with a barrier.
+void ContactForces::place_slots(int tid, int nt, const Share& sh) {
 #pragma omp barrier
 #pragma omp single
   {
-    for (int t = 0; t < nt; ++t) out_base_[t + 1] = out_base_[t] + thread_out_[static_cast<size_t>(t)].size();
+    for (int t = 0; t < nt; ++t) out_base_[t + 1] = out_base_[t] + thread_touch_[static_cast<size_t>(t)].size();
     out_.resize(out_base_[static_cast<size_t>(nt)]);
     out_j_.resize(out_.size());
   }
   const size_t base = out_base_[static_cast<size_t>(tid)];
-  const auto& my_out = thread_out_[static_cast<size_t>(tid)];
-  const auto& my_j = thread_out_j_[static_cast<size_t>(tid)];
-  std::copy(my_out.begin(), my_out.end(), out_.begin() + static_cast<std::ptrdiff_t>(base));
-  std::copy(my_j.begin(), my_j.end(), out_j_.begin() + static_cast<std::ptrdiff_t>(base));
   for (size_t i = sh.lo1; i < sh.hi1; ++i) own_first_[i] += static_cast<uint32_t>(base);
-#pragma omp barrier
 }
 
 // The reverse touch index from the slots' second particles (slots are in
@@ -234,22 +224,24 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     const int nth = omp_get_num_threads();
     const bool several = nth > 1;
     std::vector<Touch>& my_touch = thread_touch_[static_cast<size_t>(tid)];
-    std::vector<PairOut>& my_out = thread_out_[static_cast<size_t>(tid)];
-    std::vector<uint32_t>& my_j = thread_out_j_[static_cast<size_t>(tid)];
     my_touch.clear();
     const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n, 0, n};
     const int64_t my_contacts = find_touching(sh, c, my_touch);
-    pair_forces(c, my_touch, my_out, my_j);
 #pragma omp atomic
     pair_contacts += my_contacts;
     if (several) {
-      pack_slots(tid, nt, sh);
-#pragma omp single
-      build_reverse_touch(n, out_j_.data(), out_j_.size());
+      place_slots(tid, nt, sh);
     } else {
-      build_reverse_touch(n, my_j.data(), my_j.size());
+      out_.resize(my_touch.size());
+      out_j_.resize(my_touch.size());
     }
-    const PairOut* outp = several ? out_.data() : my_out.data();
+    const size_t base = out_base_[static_cast<size_t>(tid)];
+    pair_forces(c, my_touch, out_.data() + base, out_j_.data() + base);
+    // (the single's barrier: every slot is written before the gather reads)
+#pragma omp barrier
+#pragma omp single
+    build_reverse_touch(n, out_j_.data(), out_j_.size());
+    const PairOut* outp = out_.data();
     int64_t my_walls = 0;
     const int my_bad = gather(sh, kick, outp, c, wear_.thread_rec[static_cast<size_t>(tid)], my_walls);
 #pragma omp atomic
@@ -271,8 +263,6 @@ size_t ContactForces::memory_bytes() const {
   auto b = [](const auto& q) { return q.capacity() * sizeof(q[0]); };
   size_t bytes = b(touch_n_) + b(own_first_) + b(rev_first_) + b(rev_slot_) + b(out_) + b(out_j_);
   for (const auto& v : thread_touch_) bytes += b(v);
-  for (const auto& v : thread_out_) bytes += b(v);
-  for (const auto& v : thread_out_j_) bytes += b(v);
   return bytes;
 }
 

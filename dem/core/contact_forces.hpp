@@ -61,9 +61,8 @@ class ContactForces {
   void prepare(size_t n, int nt);
   Share weigh_shares(int tid, int nth, const ForceContext& c);
   int64_t find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch);
-  void pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, std::vector<PairOut>& my_out,
-                   std::vector<uint32_t>& my_j);
-  void pack_slots(int tid, int nt, const Share& sh);
+  void pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out, uint32_t* out_j);
+  void place_slots(int tid, int nt, const Share& sh);
   void build_reverse_touch(size_t n, const uint32_t* slot_j, size_t nslots);
   int gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c, std::vector<WearRecord>& rec,
              int64_t& my_walls);
@@ -81,12 +80,10 @@ class ContactForces {
   /// (stale after a re-sort until the next step; never changes a result).
   std::vector<uint16_t> touch_n_;
   std::vector<double> cost1_, cost2_;
-  std::vector<PairOut> out_;                          ///< all threads' slots (several threads)
-  std::vector<uint32_t> out_j_;                       ///< their second particles
-  std::vector<std::vector<Touch>> thread_touch_;      ///< each thread's touching entries
-  std::vector<std::vector<PairOut>> thread_out_;      ///< each thread's slots
-  std::vector<std::vector<uint32_t>> thread_out_j_;   ///< their second particles
-  std::vector<size_t> out_base_;                      ///< each thread's first slot in out_
+  std::vector<PairOut> out_;                      ///< the slots, in entry order (threads in order)
+  std::vector<uint32_t> out_j_;                   ///< their second particles
+  std::vector<std::vector<Touch>> thread_touch_;  ///< each thread's touching entries
+  std::vector<size_t> out_base_;                  ///< each thread's first slot in out_
   WearBook wear_;
 };
 
