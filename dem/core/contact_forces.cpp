@@ -56,11 +56,45 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
       cost1_[b + 1] += cost1_[b];
       cost2_[b + 1] += cost2_[b];
     }
+    adapt_split(split1_, time1_, nth);
+    adapt_split(split2_, time2_, nth);
   }
-  const auto r1 = thread_range(nblk, tid, nth, [&](size_t b) { return cost1_[b]; });
-  const auto r2 = thread_range(nblk, tid, nth, [&](size_t b) { return cost2_[b]; });
+  const auto r1 = thread_range(nblk, tid, nth, [&](size_t b) { return cost1_[b]; }, split1_.data());
+  const auto r2 = thread_range(nblk, tid, nth, [&](size_t b) { return cost2_[b]; }, split2_.data());
   return {std::min(n, r1.first * kBlock), std::min(n, r1.second * kBlock), std::min(n, r2.first * kBlock),
           std::min(n, r2.second * kBlock)};
+}
+
+// New split points from the last step's times: each thread's share of
+// the cost over its time is its speed; the split moves a quarter of the
+// way towards shares proportional to the speeds (the times are noisy),
+// each share kept above 1 / (4 nt).
+void ContactForces::adapt_split(std::vector<double>& split, std::vector<double>& time, int nth) {
+  const size_t nt = static_cast<size_t>(nth);
+  if (split.size() != nt + 1 || time.size() != nt) {
+    split.resize(nt + 1);
+    for (size_t t = 0; t <= nt; ++t) split[t] = static_cast<double>(t) / static_cast<double>(nt);
+    time.assign(nt, 0.0);
+    return;
+  }
+  double sum = 0;
+  std::vector<double> speed(nt);
+  for (size_t t = 0; t < nt; ++t) {
+    if (!(time[t] > 0)) return;  // no timing yet
+    speed[t] = (split[t + 1] - split[t]) / time[t];
+    sum += speed[t];
+  }
+  const double floor = 0.25 / static_cast<double>(nt);
+  std::vector<double> w(nt);
+  double wsum = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    w[t] = std::max(floor, 0.75 * (split[t + 1] - split[t]) + 0.25 * speed[t] / sum);
+    wsum += w[t];
+  }
+  split[0] = 0;
+  for (size_t t = 0; t < nt; ++t) split[t + 1] = split[t] + w[t] / wsum;
+  split[nt] = 1;
+  std::fill(time.begin(), time.end(), 0.0);
 }
 
 // The touching entries of particles [lo1, hi1), in entry order: a pair
@@ -226,7 +260,9 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     std::vector<Touch>& my_touch = thread_touch_[static_cast<size_t>(tid)];
     my_touch.clear();
     const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n, 0, n};
+    const double t0 = omp_get_wtime();
     const int64_t my_contacts = find_touching(sh, c, my_touch);
+    const double t1 = omp_get_wtime();
 #pragma omp atomic
     pair_contacts += my_contacts;
     if (several) {
@@ -236,14 +272,18 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
       out_j_.resize(my_touch.size());
     }
     const size_t base = out_base_[static_cast<size_t>(tid)];
+    const double t2 = omp_get_wtime();
     pair_forces(c, my_touch, out_.data() + base, out_j_.data() + base);
+    if (several) time1_[static_cast<size_t>(tid)] = (t1 - t0) + (omp_get_wtime() - t2);
     // (the single's barrier: every slot is written before the gather reads)
 #pragma omp barrier
 #pragma omp single
     build_reverse_touch(n, out_j_.data(), out_j_.size());
     const PairOut* outp = out_.data();
     int64_t my_walls = 0;
+    const double t4 = omp_get_wtime();
     const int my_bad = gather(sh, kick, outp, c, wear_.thread_rec[static_cast<size_t>(tid)], my_walls);
+    if (several) time2_[static_cast<size_t>(tid)] = omp_get_wtime() - t4;
 #pragma omp atomic
     wall_contacts += my_walls;
     if (my_bad) {

@@ -60,6 +60,7 @@ class ContactForces {
   };
   void prepare(size_t n, int nt);
   Share weigh_shares(int tid, int nth, const ForceContext& c);
+  static void adapt_split(std::vector<double>& split, std::vector<double>& time, int nth);
   int64_t find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch);
   void pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out, uint32_t* out_j);
   void place_slots(int tid, int nt, const Share& sh);
@@ -80,6 +81,12 @@ class ContactForces {
   /// (stale after a re-sort until the next step; never changes a result).
   std::vector<uint16_t> touch_n_;
   std::vector<double> cost1_, cost2_;
+  /// Split points of the two loops' costs among the threads (cumulative
+  /// fractions, nt + 1 each), learned from the threads' measured times:
+  /// a thread on a slower (or shared) core gets a smaller share.  Like the
+  /// costs they only balance the threads, never change a result.
+  std::vector<double> split1_, split2_;
+  std::vector<double> time1_, time2_;  ///< each thread's seconds in the two loops at the last step
   std::vector<PairOut> out_;                      ///< the slots, in entry order (threads in order)
   std::vector<uint32_t> out_j_;                   ///< their second particles
   std::vector<std::vector<Touch>> thread_touch_;  ///< each thread's touching entries

@@ -16,15 +16,17 @@ inline int thread_id() { return omp_get_thread_num(); }
 // thread order are in particle order (the wear booking, the candidate
 // lists), split where the cost `cum(i)` of particles 0 .. i-1 (non-
 // decreasing) reaches t / nt of the total.  Every thread computes the same
-// boundaries, so neighbours' shares meet exactly.
+// boundaries, so neighbours' shares meet exactly.  `fractions` (nt + 1
+// non-decreasing values from 0 to 1), when given, replace the even split
+// points s / nt: a thread that ran slower gets less.
 template <class Cum>
-std::pair<size_t, size_t> thread_range(size_t n, int t, int nt, const Cum& cum) {
+std::pair<size_t, size_t> thread_range(size_t n, int t, int nt, const Cum& cum, const double* fractions = nullptr) {
   if (nt <= 1) return {0, n};
   const double total = cum(n);
   auto split = [&](int s) -> size_t {
     if (s <= 0) return 0;
     if (s >= nt) return n;
-    const double target = total * s / nt;
+    const double target = total * (fractions ? fractions[s] : static_cast<double>(s) / nt);
     size_t a = 0, b = n;  // the first i with cum(i) >= target
     while (a < b) {
       const size_t m = a + (b - a) / 2;
