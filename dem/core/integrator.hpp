@@ -17,12 +17,20 @@ namespace bionicwear::dem {
 
 /// Half kick of particle i with force F and torque T over hdt = dt/2 (the
 /// locked velocity components kept at zero); returns the new velocity.
+/// v with the components that `flags` lock set to zero.
+[[gnu::noinline]] inline Vec3 locked_velocity(Vec3 v, uint8_t flags) {
+  if (flags & kLockX) v.x = 0;
+  if (flags & kLockY) v.y = 0;
+  if (flags & kLockZ) v.z = 0;
+  return v;
+}
+
 inline Vec3 half_kick(Particles& P, size_t i, const Vec3& F, const Vec3& T, double hdt) {
   Vec3 v = P.v[i] + F * (P.inv_m[i] * hdt);
+  // Locked components are rare (kinematic holders); kept off the common
+  // path, whose vector then stays in registers.
   const uint8_t fl = P.flags[i];
-  if (fl & kLockX) v.x = 0;
-  if (fl & kLockY) v.y = 0;
-  if (fl & kLockZ) v.z = 0;
+  if (fl & (kLockX | kLockY | kLockZ)) [[unlikely]] v = locked_velocity(v, fl);
   P.v[i] = v;
   if (P.inv_i[i] > 0) P.w[i] += T * (P.inv_i[i] * hdt);
   return v;
