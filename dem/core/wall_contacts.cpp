@@ -295,7 +295,8 @@ void accepted_forces(size_t i, const Candidate* cand, const int* acc, int na, in
   const int pa = prm.periodic_axis;
   const double period = prm.periodic_hi - prm.periodic_lo;
   // Match accepted contacts to last step's slots to carry the history.
-  WallSlot prev[kMaxWallContacts];
+  Scratch<WallSlot, kMaxWallContacts> prev_room;
+  WallSlot* prev = prev_room.v;
   for (int s = 0; s < nprev; ++s) prev[s] = own[s];
   bool used[kMaxWallContacts] = {};
   const double dt = prm.dt;
