@@ -25,13 +25,12 @@ void ContactForces::prepare(size_t n, int nt) {
   if (touch_n_.size() != n) touch_n_.resize(n, 0);
   own_first_.resize(n + 1);
   const size_t nblk = (n + kBlock - 1) / kBlock;
-  cost1_.resize(nblk + 1);
-  cost2_.resize(nblk + 1);
+  cost_.resize(nblk + 1);
 }
 
 // Inside the parallel region (several threads): cost prefixes of the blocks
-// for the pair loop (cost1_) and the gather (cost2_), then this thread's
-// shares of both.
+// for the pair loop and the gather together, then this thread's
+// share (one range for both).
 ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceContext& c) {
   const PairList& L = c.pairs;
   const WallContacts& W = c.wc;
@@ -45,24 +44,27 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
       touch += touch_n_[i];
       walls += W.ns[i];
     }
+    // pair loop: entries and touching pairs; gather: particles, wall
+    // candidates and contacts, touching pairs from both sides
     const double nb = L.nb_start[e] - L.nb_start[s];
-    cost1_[b + 1] = 2.0 * static_cast<double>(e - s) + nb + 8 * touch;
-    cost2_[b + 1] = 4.0 * static_cast<double>(e - s) + 3.0 * (W.wc_start[e] - W.wc_start[s]) + 4 * touch + 20 * walls;
+    cost_[b + 1] = 6.0 * static_cast<double>(e - s) + nb + 12 * touch + 3.0 * (W.wc_start[e] - W.wc_start[s]) +
+                   20 * walls;
   }
 #pragma omp single
   {
-    cost1_[0] = cost2_[0] = 0;
-    for (size_t b = 0; b < nblk; ++b) {
-      cost1_[b + 1] += cost1_[b];
-      cost2_[b + 1] += cost2_[b];
-    }
-    adapt_split(split1_, time1_, nth);
-    adapt_split(split2_, time2_, nth);
+    cost_[0] = 0;
+    for (size_t b = 0; b < nblk; ++b) cost_[b + 1] += cost_[b];
+    adapt_split(split_, time_, nth);
+    bounds_.assign(static_cast<size_t>(nth) + 1, 0);
   }
-  const auto r1 = thread_range(nblk, tid, nth, [&](size_t b) { return cost1_[b]; }, split1_.data());
-  const auto r2 = thread_range(nblk, tid, nth, [&](size_t b) { return cost2_[b]; }, split2_.data());
-  return {std::min(n, r1.first * kBlock), std::min(n, r1.second * kBlock), std::min(n, r2.first * kBlock),
-          std::min(n, r2.second * kBlock)};
+  // One share for the pair loop and the gather (and the drift:
+  // kick_and_drift takes the same bounds), so that a particle's data stays
+  // on one core through the step; moving it between cores cost more than
+  // balancing the loops apart gained.
+  const auto r = thread_range(nblk, tid, nth, [&](size_t b) { return cost_[b]; }, split_.data());
+  const Share sh{std::min(n, r.first * kBlock), std::min(n, r.second * kBlock)};
+  bounds_[static_cast<size_t>(tid) + 1] = sh.hi;
+  return sh;
 }
 
 // New split points from the last step's times: each thread's share of
@@ -97,7 +99,7 @@ void ContactForces::adapt_split(std::vector<double>& split, std::vector<double>&
   std::fill(time.begin(), time.end(), 0.0);
 }
 
-// The touching entries of particles [lo1, hi1), in entry order: a pair
+// The touching entries of particles [lo, hi), in entry order: a pair
 // that has separated loses its history, a touching one is flagged and
 // listed.  Particle i's own slots start at own_first_[i] (counted from the
 // thread's first; place_slots adds the thread's base).  Returns the
@@ -111,7 +113,7 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
   const uint32_t* nb_j = L.nb_j.data();
   uint8_t* touch = L.nb_touch.data();
   const size_t first = my_touch.size();
-  for (size_t i = sh.lo1; i < sh.hi1; ++i) {
+  for (size_t i = sh.lo; i < sh.hi; ++i) {
     const Vec3 xi = x[i];
     const double ri = r[i];
     const size_t before = my_touch.size();
@@ -183,7 +185,7 @@ void ContactForces::place_slots(int tid, int nt, const Share& sh) {
     out_j_.resize(out_.size());
   }
   const size_t base = out_base_[static_cast<size_t>(tid)];
-  for (size_t i = sh.lo1; i < sh.hi1; ++i) own_first_[i] += static_cast<uint32_t>(base);
+  for (size_t i = sh.lo; i < sh.hi; ++i) own_first_[i] += static_cast<uint32_t>(base);
 }
 
 // The reverse touch index from the slots' second particles (slots are in
@@ -201,7 +203,7 @@ void ContactForces::build_reverse_touch(size_t n, const uint32_t* slot_j, size_t
   rev_first_[0] = 0;
 }
 
-// Each particle of [lo2, hi2): gravity and body force, own pairs, reverse
+// Each particle of [lo, hi): gravity and body force, own pairs, reverse
 // pairs, wall contacts; the force and torque stored, with `kick` the second
 // half kick and the speed bound.  Returns nonzero when a particle is flagged.
 int ContactForces::gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c,
@@ -212,7 +214,7 @@ int ContactForces::gather(const Share& sh, bool kick, const PairOut* outp, const
   const double hdt = 0.5 * c.prm.dt;
   const double vmax2 = c.prm.max_speed * c.prm.max_speed;
   int my_bad = 0;
-  for (size_t i = sh.lo2; i < sh.hi2; ++i) {
+  for (size_t i = sh.lo; i < sh.hi; ++i) {
     Vec3 F = g * P.m[i] + P.bf[i];
     Vec3 T;
     for (uint32_t s = own_first_[i]; s < own_first_[i + 1]; ++s) {
@@ -259,7 +261,7 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     const bool several = nth > 1;
     std::vector<Touch>& my_touch = thread_touch_[static_cast<size_t>(tid)];
     my_touch.clear();
-    const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n, 0, n};
+    const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n};
     const double t0 = omp_get_wtime();
     const int64_t my_contacts = find_touching(sh, c, my_touch);
     const double t1 = omp_get_wtime();
@@ -274,7 +276,7 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     const size_t base = out_base_[static_cast<size_t>(tid)];
     const double t2 = omp_get_wtime();
     pair_forces(c, my_touch, out_.data() + base, out_j_.data() + base);
-    if (several) time1_[static_cast<size_t>(tid)] = (t1 - t0) + (omp_get_wtime() - t2);
+    if (several) time_[static_cast<size_t>(tid)] = (t1 - t0) + (omp_get_wtime() - t2);
     // (the single's barrier: every slot is written before the gather reads)
 #pragma omp barrier
 #pragma omp single
@@ -283,7 +285,7 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     int64_t my_walls = 0;
     const double t4 = omp_get_wtime();
     const int my_bad = gather(sh, kick, outp, c, wear_.thread_rec[static_cast<size_t>(tid)], my_walls);
-    if (several) time2_[static_cast<size_t>(tid)] = omp_get_wtime() - t4;
+    if (several) time_[static_cast<size_t>(tid)] += omp_get_wtime() - t4;
 #pragma omp atomic
     wall_contacts += my_walls;
     if (my_bad) {

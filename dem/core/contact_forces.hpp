@@ -45,6 +45,9 @@ class ContactForces {
   /// kick.  Sets `totals`; returns nonzero when a particle was flagged
   /// (blow-up).
   int compute(bool kick, const ForceContext& c, StepTotals& totals);
+  /// The threads' particle ranges at the last evaluation (thread t had
+  /// [b[t], b[t + 1])); empty on one thread.
+  const std::vector<size_t>& thread_bounds() const { return bounds_; }
   size_t memory_bytes() const;
 
  private:
@@ -54,9 +57,9 @@ class ContactForces {
   struct Touch {
     uint32_t i, k;  ///< first particle, entry
   };
-  /// A thread's particles [lo1, hi1) of the pair loop and [lo2, hi2) of the gather.
+  /// A thread's particles [lo, hi) of the pair loop and the gather.
   struct Share {
-    size_t lo1, hi1, lo2, hi2;
+    size_t lo, hi;
   };
   void prepare(size_t n, int nt);
   Share weigh_shares(int tid, int nth, const ForceContext& c);
@@ -77,16 +80,17 @@ class ContactForces {
   /// rev_slot_[rev_first_[j] .. rev_first_[j + 1]), ascending first particle.
   std::vector<uint32_t> rev_first_, rev_slot_;
   /// Touching pairs of each particle at the last step and the blocks' cost
-  /// prefixes built from them: a balance hint for the threads' shares only
+  /// prefix built from them: a balance hint for the threads' shares only
   /// (stale after a re-sort until the next step; never changes a result).
   std::vector<uint16_t> touch_n_;
-  std::vector<double> cost1_, cost2_;
-  /// Split points of the two loops' costs among the threads (cumulative
-  /// fractions, nt + 1 each), learned from the threads' measured times:
-  /// a thread on a slower (or shared) core gets a smaller share.  Like the
-  /// costs they only balance the threads, never change a result.
-  std::vector<double> split1_, split2_;
-  std::vector<double> time1_, time2_;  ///< each thread's seconds in the two loops at the last step
+  std::vector<double> cost_;
+  /// Split points of the cost among the threads (cumulative fractions,
+  /// nt + 1), learned from the threads' measured times: a thread on a
+  /// slower (or shared) core gets a smaller share.  Like the costs they
+  /// only balance the threads, never change a result.
+  std::vector<double> split_;
+  std::vector<double> time_;    ///< each thread's seconds in the two loops at the last step
+  std::vector<size_t> bounds_;  ///< the threads' particle ranges (thread_bounds)
   std::vector<PairOut> out_;                      ///< the slots, in entry order (threads in order)
   std::vector<uint32_t> out_j_;                   ///< their second particles
   std::vector<std::vector<Touch>> thread_touch_;  ///< each thread's touching entries

@@ -1,11 +1,16 @@
 #include "dem/core/integrator.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+
+#include "dem/core/threading.hpp"
 
 namespace bionicwear::dem {
 
 DriftBounds kick_and_drift(Particles& P, std::vector<Vec3>& x0, std::vector<Vec3>& xw0, std::vector<int8_t>& wrap,
-                           const Vec3& u, PlaneSensors& sensors, const SimParams& prm) {
+                           const Vec3& u, PlaneSensors& sensors, const SimParams& prm,
+                           const std::vector<size_t>& bounds) {
   const size_t n = P.size();
   const double dt = prm.dt;
   const double hdt = 0.5 * dt;
@@ -19,9 +24,13 @@ DriftBounds kick_and_drift(Particles& P, std::vector<Vec3>& x0, std::vector<Vec3
   int bad = 0;
   int64_t sfix[PlaneSensors::kMax] = {0, 0, 0, 0, 0, 0, 0, 0};
   int64_t scnt[PlaneSensors::kMax] = {0, 0, 0, 0, 0, 0, 0, 0};
-#pragma omp parallel for schedule(static) reduction(max : maxd2, maxw2, bad, hx, hy, hz) \
-    reduction(min : lx, ly, lz) if (n >= prm.parallel_min)
-  for (size_t i = 0; i < n; ++i) {
+#pragma omp parallel reduction(max : maxd2, maxw2, bad, hx, hy, hz) reduction(min : lx, ly, lz) \
+    if (n >= prm.parallel_min)
+  {
+  const size_t nth = static_cast<size_t>(omp_get_num_threads()), tid = static_cast<size_t>(thread_id());
+  const bool fit = bounds.size() == nth + 1 && bounds[nth] == n;
+  const size_t lo = fit ? bounds[tid] : n * tid / nth, hi = fit ? bounds[tid + 1] : n * (tid + 1) / nth;
+  for (size_t i = lo; i < hi; ++i) {
     const Vec3 v = half_kick(P, i, P.f[i], P.t[i], hdt);
     const Vec3 xold = P.x[i];
     Vec3 x = xold + v * dt;
@@ -55,6 +64,7 @@ DriftBounds kick_and_drift(Particles& P, std::vector<Vec3>& x0, std::vector<Vec3
       P.blowup[i] = kBlowupNonFinite;
       bad = 1;
     }
+  }
   }
   sensors.add_counts(sfix, scnt);
   DriftBounds b;

@@ -47,7 +47,11 @@ struct DriftBounds {
 /// First half kick and drift of every particle: positions wrapped into the
 /// periodic slice (the references x0, xw0 and the wraps follow), crossings
 /// of the plane sensors counted.
+/// `bounds` (nt + 1 particle indices, ContactForces::thread_bounds) give
+/// each thread its particles, so that they stay on the core that holds
+/// them; an even split when they do not fit.
 DriftBounds kick_and_drift(Particles& P, std::vector<Vec3>& x0, std::vector<Vec3>& xw0, std::vector<int8_t>& wrap,
-                           const Vec3& u, PlaneSensors& sensors, const SimParams& prm);
+                           const Vec3& u, PlaneSensors& sensors, const SimParams& prm,
+                           const std::vector<size_t>& bounds);
 
 }  // namespace bionicwear::dem

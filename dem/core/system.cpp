@@ -221,7 +221,7 @@ void System::run_steps(int64_t nsteps) {
   for (int64_t s = 0; s < nsteps; ++s) {
     const size_t n = size();
     const DriftBounds b = kick_and_drift(particles_, pairs_.x0, wall_contacts_.xw0, wall_contacts_.wrap,
-                                         pairs_.shift_u, sensors_, params_);
+                                         pairs_.shift_u, sensors_, params_, forces_.thread_bounds());
     advance_time(wall_speed);
     if (b.bad) check_blowup();
     update_lists(b, n);
