@@ -13,8 +13,9 @@
 //     do not depend on the thread count or on when the list is rebuilt;
 //     with `kick` the second half kick of velocity Verlet follows;
 //  4. the wear records are booked in particle order (WearBook).
-// The threads' shares are weighed by the last step's contacts; they never
-// change a result.
+// Each thread has one range of particles for all loops of a step (the
+// drift included), weighed by the last step's contacts and by the
+// threads' measured speeds; the ranges never change a result.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
