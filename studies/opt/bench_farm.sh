@@ -7,7 +7,10 @@
 # Usage: bench_farm.sh [path/to/bionicwear] [study.toml] [REPS]
 #   default study: bench_sleep_sweep.toml (8 candidates x 0.5 s sleep)
 #   the DEM:       bench_farm_dem.toml (one NSGA-II generation of 8 chute cases)
+# Every rank runs one OpenMP thread (OMP_NUM_THREADS, default 1), so that
+# the runs compare ranks, not a 1-rank run on all cores' threads.
 set -euo pipefail
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 BW=$(realpath "${1:-build/bionicwear}")
 STUDY=$(realpath "${2:-$(dirname "$0")/bench_sleep_sweep.toml}")
 REPS=${3:-3}
@@ -23,7 +26,7 @@ for rep in $(seq 1 "$REPS"); do
     if [ "$n" -eq 1 ]; then
       "$BW" "$CMD" "$STUDY" -o "$out" --no-plots -q
     else
-      mpirun --allow-run-as-root --oversubscribe -n "$n" "$BW" "$CMD" "$STUDY" -o "$out" --no-plots -q
+      mpirun --allow-run-as-root --oversubscribe -x OMP_NUM_THREADS -n "$n" "$BW" "$CMD" "$STUDY" -o "$out" --no-plots -q
     fi
     t1=$(date +%s.%N)
     python3 - "$out" "$n" "$t0" "$t1" <<'PY'
