@@ -121,7 +121,9 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
     for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
       const uint32_t j = nb_j[k];
       const double rs = ri + r[j];
-      if (norm2(per.min_image(xi - x[j])) < rs * rs) {
+      // (not "<": a non-finite distance counts as touching and reaches the
+      // law, whose forces then flag the blow-up)
+      if (!(norm2(per.min_image(xi - x[j])) >= rs * rs)) {
         touch[k] = 1;
         my_touch.push_back({static_cast<uint32_t>(i), k});
       } else if (touch[k]) {
