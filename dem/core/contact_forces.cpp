@@ -22,7 +22,6 @@ void ContactForces::prepare(size_t n, int nt) {
   wear_.clear(nt);
   if (thread_touch_.size() < static_cast<size_t>(nt)) thread_touch_.resize(static_cast<size_t>(nt));
   out_base_.assign(static_cast<size_t>(nt) + 1, 0);
-  if (touch_n_.size() != n) touch_n_.resize(n, 0);
   own_first_.resize(n + 1);
   const size_t nblk = (n + kBlock - 1) / kBlock;
   cost_.resize(nblk + 1);
@@ -39,11 +38,11 @@ ContactForces::Share ContactForces::weigh_shares(int tid, int nth, const ForceCo
 #pragma omp for schedule(static)
   for (size_t b = 0; b < nblk; ++b) {
     const size_t s = b * kBlock, e = std::min(n, s + kBlock);
-    double touch = 0, walls = 0;
-    for (size_t i = s; i < e; ++i) {
-      touch += touch_n_[i];
-      walls += W.ns[i];
-    }
+    // the last step's touching pairs from its slot offsets (a stale hint
+    // after a re-sort; new particles' offsets are 0)
+    const double touch = own_first_[e] > own_first_[s] ? own_first_[e] - own_first_[s] : 0;
+    double walls = 0;
+    for (size_t i = s; i < e; ++i) walls += W.ns[i];
     // pair loop: entries and touching pairs; gather: particles, wall
     // candidates and contacts, touching pairs from both sides
     const double nb = L.nb_start[e] - L.nb_start[s];
@@ -79,22 +78,23 @@ void ContactForces::adapt_split(std::vector<double>& split, std::vector<double>&
     time.assign(nt, 0.0);
     return;
   }
-  double sum = 0;
-  std::vector<double> speed(nt);
-  for (size_t t = 0; t < nt; ++t) {
+  for (size_t t = 0; t < nt; ++t)
     if (!(time[t] > 0)) return;  // no timing yet
-    speed[t] = (split[t + 1] - split[t]) / time[t];
-    sum += speed[t];
+  // `time` becomes each thread's speed, then its new width (no allocation
+  // on the step's path); it is cleared for the next step's times below.
+  double sum = 0;
+  for (size_t t = 0; t < nt; ++t) {
+    time[t] = (split[t + 1] - split[t]) / time[t];
+    sum += time[t];
   }
   const double floor = 0.25 / static_cast<double>(nt);
-  std::vector<double> w(nt);
   double wsum = 0;
   for (size_t t = 0; t < nt; ++t) {
-    w[t] = std::max(floor, 0.75 * (split[t + 1] - split[t]) + 0.25 * speed[t] / sum);
-    wsum += w[t];
+    time[t] = std::max(floor, 0.75 * (split[t + 1] - split[t]) + 0.25 * time[t] / sum);
+    wsum += time[t];
   }
   split[0] = 0;
-  for (size_t t = 0; t < nt; ++t) split[t + 1] = split[t] + w[t] / wsum;
+  for (size_t t = 0; t < nt; ++t) split[t + 1] = split[t] + time[t] / wsum;
   split[nt] = 1;
   std::fill(time.begin(), time.end(), 0.0);
 }
@@ -112,12 +112,11 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
   const double* r = P.r.data();
   const uint32_t* nb_j = L.nb_j.data();
   uint8_t* touch = L.nb_touch.data();
-  const size_t first = my_touch.size();
+  my_touch.clear();
   for (size_t i = sh.lo; i < sh.hi; ++i) {
     const Vec3 xi = x[i];
     const double ri = r[i];
-    const size_t before = my_touch.size();
-    own_first_[i] = static_cast<uint32_t>(before - first);
+    own_first_[i] = static_cast<uint32_t>(my_touch.size());
     for (uint32_t k = L.nb_start[i]; k < L.nb_start[i + 1]; ++k) {
       const uint32_t j = nb_j[k];
       const double rs = ri + r[j];
@@ -131,9 +130,8 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
         L.nb_xi[k] = Vec3{};
       }
     }
-    touch_n_[i] = static_cast<uint16_t>(std::min<size_t>(my_touch.size() - before, 0xffff));
   }
-  return static_cast<int64_t>(my_touch.size() - first);
+  return static_cast<int64_t>(my_touch.size());
 }
 
 // The contact law on the touching entries (in their order): one slot of
@@ -262,7 +260,6 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
     const int nth = omp_get_num_threads();
     const bool several = nth > 1;
     std::vector<Touch>& my_touch = thread_touch_[static_cast<size_t>(tid)];
-    my_touch.clear();
     const Share sh = several ? weigh_shares(tid, nth, c) : Share{0, n};
     const double t0 = omp_get_wtime();
     const int64_t my_contacts = find_touching(sh, c, my_touch);
@@ -305,7 +302,7 @@ int ContactForces::compute(bool kick, const ForceContext& c, StepTotals& totals)
 
 size_t ContactForces::memory_bytes() const {
   auto b = [](const auto& q) { return q.capacity() * sizeof(q[0]); };
-  size_t bytes = b(touch_n_) + b(own_first_) + b(rev_first_) + b(rev_slot_) + b(out_) + b(out_j_);
+  size_t bytes = b(own_first_) + b(rev_first_) + b(rev_slot_) + b(out_) + b(out_j_);
   for (const auto& v : thread_touch_) bytes += b(v);
   return bytes;
 }

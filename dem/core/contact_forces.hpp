@@ -80,10 +80,10 @@ class ContactForces {
   /// Reverse touch index: the slots whose second particle is j are
   /// rev_slot_[rev_first_[j] .. rev_first_[j + 1]), ascending first particle.
   std::vector<uint32_t> rev_first_, rev_slot_;
-  /// Touching pairs of each particle at the last step and the blocks' cost
-  /// prefix built from them: a balance hint for the threads' shares only
-  /// (stale after a re-sort until the next step; never changes a result).
-  std::vector<uint16_t> touch_n_;
+  /// The blocks' cost prefix, from the last step's touching pairs
+  /// (own_first_) and wall contacts: a balance hint for the threads'
+  /// shares only (stale after a re-sort until the next step; never changes
+  /// a result).
   std::vector<double> cost_;
   /// Split points of the cost among the threads (cumulative fractions,
   /// nt + 1), learned from the threads' measured times: a thread on a
