@@ -70,6 +70,24 @@ inline fs::path scratch(const std::string& name) {
   return d;
 }
 
+/// A scratch folder (scratch()) removed with the stderr file beside it
+/// when the test ends, whatever it asserted.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name) : dir_(scratch(name)) {}
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+    fs::remove(dir_.string() + ".stderr", ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return dir_; }
+
+ private:
+  fs::path dir_;
+};
+
 /// Runs `prefix BIONICWEAR_CLI args` in `dir` under a time limit.
 inline Run run_in(const fs::path& dir, const std::string& args, int timeout_s = 60, const std::string& prefix = "") {
   const fs::path err_file = dir.string() + ".stderr";

@@ -15,7 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using hostile::run_in;
-using hostile::scratch;
 
 const std::string kQuadratic = hostile::source("studies/opt/quadratic_cobyla.toml");
 
@@ -50,7 +49,8 @@ max_evals = 24
 )";
 
 TEST(OutputFolder, ALiveRunLocksItsFolder) {
-  const fs::path dir = scratch("lock");
+  const hostile::ScratchDir scratch_dir("lock");
+  const fs::path& dir = scratch_dir.path();
   const bionicwear::OutputDir held(dir / "out", {"optimize", "someone else", false, true});
   const auto r = run_in(dir, "optimize '" + kQuadratic + "' -o out -q --no-plots");
   EXPECT_EQ(r.code, 2) << r.err;
@@ -59,7 +59,8 @@ TEST(OutputFolder, ALiveRunLocksItsFolder) {
 }
 
 TEST(OutputFolder, ForceClearsAnotherStudysFolder) {
-  const fs::path dir = scratch("force");
+  const hostile::ScratchDir scratch_dir("force");
+  const fs::path& dir = scratch_dir.path();
   fs::create_directories(dir / "out");
   std::ofstream(dir / "out" / ".bionicwear.owner") << "optimize other objective=analytic:sphere\n";
   std::ofstream(dir / "out" / "history.jsonl") << "{\"not\": \"ours\"}\n";
@@ -78,7 +79,8 @@ TEST(OutputFolder, ForceClearsAnotherStudysFolder) {
 }
 
 TEST(OutputFolder, SimulateLikeCommandsDoNotResumeSilently) {
-  const fs::path dir = scratch("noresume");
+  const hostile::ScratchDir scratch_dir("noresume");
+  const fs::path& dir = scratch_dir.path();
   {
     const bionicwear::OutputDir a(dir / "out", {"simulate", "demo 1234", false, false});
   }
@@ -90,7 +92,8 @@ TEST(OutputFolder, SimulateLikeCommandsDoNotResumeSilently) {
 }
 
 TEST(Faults, OptimisationKilledWithSigkillResumesWithoutLossOrRepeats) {
-  const fs::path dir = scratch("kill_opt");
+  const hostile::ScratchDir scratch_dir("kill_opt");
+  const fs::path& dir = scratch_dir.path();
   std::ofstream(dir / "s.toml") << kSleepy;
   ASSERT_EQ(run_in(dir, "optimize s.toml -o whole -q --no-plots").code, 0);
   const auto whole = history(dir / "whole");
@@ -117,7 +120,8 @@ std::string mpirun() {
 
 TEST(Mpi, AnUnwritableOutputEndsTheJobAtOnce) {
   if (std::string(BIONICWEAR_MPIEXEC).empty()) GTEST_SKIP() << "no mpiexec";
-  const fs::path dir = scratch("mpi_out");
+  const hostile::ScratchDir scratch_dir("mpi_out");
+  const fs::path& dir = scratch_dir.path();
   std::ofstream(dir / "file") << "x";
   const auto r = run_in(dir, "optimize '" + kQuadratic + "' -o file/out -q", 30, mpirun());
   EXPECT_EQ(r.code, 2) << r.err;
@@ -126,7 +130,8 @@ TEST(Mpi, AnUnwritableOutputEndsTheJobAtOnce) {
 
 TEST(Mpi, ACorruptHistoryEndsTheJobAtOnce) {
   if (std::string(BIONICWEAR_MPIEXEC).empty()) GTEST_SKIP() << "no mpiexec";
-  const fs::path dir = scratch("mpi_hist");
+  const hostile::ScratchDir scratch_dir("mpi_hist");
+  const fs::path& dir = scratch_dir.path();
   fs::create_directories(dir / "out");
   std::ofstream(dir / "out" / ".bionicwear.owner")
       << "optimize constrained quadratic (COBYLA) objective=analytic:constrained-quadratic\n";
