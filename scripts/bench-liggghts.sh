@@ -6,6 +6,7 @@
 #
 #   scripts/bench-liggghts.sh                # defaults below
 #   STEPS=2000 NSETTLE=10000 BIN=build/bionicwear scripts/bench-liggghts.sh
+#   REPS=3 scripts/bench-liggghts.sh         # three rounds, medians reported
 #
 # Environment (defaults are `bionicwear bench`'s):
 #   BIN          bionicwear binary (build/bionicwear, relative to the repository)
@@ -14,6 +15,12 @@
 #   NWARM        steps after the drum starts, before the timed block (200)
 #   PARTICLES    spheres (20000)
 #   SEED         seed of the fill (1)
+#   REPS         rounds of the four timed runs (1); each round runs LIGGGHTS and
+#                bionicwear at 1 core, then both at 2 cores, one right after the
+#                other.  The speeds reported are the medians over the rounds, the
+#                ratios the medians of each round's own ratios (a round's two runs
+#                are minutes apart, so the machine's drift cancels better); every
+#                round's figures are listed too.
 #   CONTACT_TOL  largest relative difference of the contacts per particle (0.15)
 #   THERMO       LIGGGHTS sampling interval of the contacts in the timed block (100)
 #   WORK         folder for the logs (a new mktemp -d folder)
@@ -43,10 +50,11 @@ die() {
 }
 note() { echo "bench-liggghts: $*" >&2; }
 
-for v in STEPS NSETTLE NWARM PARTICLES SEED THERMO; do
+REPS=${REPS:-1}
+for v in STEPS NSETTLE NWARM PARTICLES SEED THERMO REPS; do
   [[ ${!v} =~ ^[0-9]+$ ]] || die "$v must be a non-negative integer (got '${!v}')"
 done
-((STEPS > 0 && PARTICLES > 0 && THERMO > 0)) || die "STEPS, PARTICLES and THERMO must be > 0"
+((STEPS > 0 && PARTICLES > 0 && THERMO > 0 && REPS > 0)) || die "STEPS, PARTICLES, THERMO and REPS must be > 0"
 
 # --- tools -------------------------------------------------------------------
 apt_install() {
@@ -103,13 +111,13 @@ parse_log() {
     }' "$1"
 }
 
-# run_bionicwear THREADS: the JSON of `bionicwear bench`
+# run_bionicwear THREADS ROUND: the JSON of `bionicwear bench` in bionicwear_THREADS.ROUND.json
 run_bionicwear() {
-  local t=$1 out=$WORK/bionicwear_$1.json
-  note "bionicwear bench, $t thread(s)"
+  local t=$1 out=$WORK/bionicwear_$1.$2.json
+  note "bionicwear bench, $t thread(s), round $2"
   OMP_NUM_THREADS=$t "$BIN" bench --threads "$t" --json --steps "$STEPS" --settle-steps "$NSETTLE" \
-    --particles "$PARTICLES" --seed "$SEED" >"$out" 2>"$WORK/bionicwear_$t.err" ||
-    die "bionicwear bench --threads $t failed; see $WORK/bionicwear_$t.err"
+    --particles "$PARTICLES" --seed "$SEED" >"$out" 2>"$WORK/bionicwear_$t.$2.err" ||
+    die "bionicwear bench --threads $t failed; see $WORK/bionicwear_$t.$2.err"
   jq -e '.particle_steps_per_s > 0 and (.contacts_per_particle | type == "number")' "$out" >/dev/null ||
     die "bionicwear bench --threads $t: no particle_steps_per_s / contacts_per_particle in $out"
 }
@@ -121,55 +129,72 @@ fill_atoms=$(awk '/^Loop time of /{a = $12} END {print a + 0}' "$WORK/log.fill")
 ((fill_atoms == PARTICLES)) || die "LIGGGHTS has $fill_atoms spheres after the settle, not $PARTICLES"
 
 timed=(-var FILL 0 -var NWARM "$NWARM" -var STEPS "$STEPS" -var THERMO "$THERMO")
-run_liggghts 1 log.run1 "${timed[@]}"
-run_bionicwear 1
-run_liggghts 2 log.run2 "${timed[@]}"
-run_bionicwear 2
-
-read -r L1 A1 S1 T1 P1 Z1 < <(parse_log "$WORK/log.run1") || die "no Loop time line in $WORK/log.run1"
-read -r L2 A2 S2 T2 P2 Z2 < <(parse_log "$WORK/log.run2") || die "no Loop time line in $WORK/log.run2"
-for a in "$A1" "$A2"; do
-  ((a == PARTICLES)) || die "LIGGGHTS timed run with $a spheres, not $PARTICLES (lost particles?)"
+# rounds.jsonl: one line per round with both codes' speeds and contacts
+: >"$WORK/rounds.jsonl"
+for ((rep = 1; rep <= REPS; ++rep)); do
+  run_liggghts 1 "log.run1.$rep" "${timed[@]}"
+  run_bionicwear 1 "$rep"
+  run_liggghts 2 "log.run2.$rep" "${timed[@]}"
+  run_bionicwear 2 "$rep"
+  read -r L1 A1 S1 T1 P1 Z1 < <(parse_log "$WORK/log.run1.$rep") || die "no Loop time line in $WORK/log.run1.$rep"
+  read -r L2 A2 S2 T2 P2 Z2 < <(parse_log "$WORK/log.run2.$rep") || die "no Loop time line in $WORK/log.run2.$rep"
+  for a in "$A1" "$A2"; do
+    ((a == PARTICLES)) || die "LIGGGHTS timed run with $a spheres, not $PARTICLES (lost particles?)"
+  done
+  ((S1 == STEPS && S2 == STEPS && P1 == 1 && P2 == 2)) || die "unexpected timed block in the LIGGGHTS logs"
+  [[ $(jq -r .metadata.model "$WORK/bionicwear_1.$rep.json") == $(jq -r .metadata.model "$WORK/bionicwear_2.$rep.json") ]] ||
+    die "the bionicwear runs at 1 and 2 threads report different models"
+  jq -nc --argjson l1 "$L1" --argjson l2 "$L2" --argjson t1 "$T1" --argjson t2 "$T2" \
+    --argjson z1 "$Z1" --argjson z2 "$Z2" \
+    --slurpfile b1 "$WORK/bionicwear_1.$rep.json" --slurpfile b2 "$WORK/bionicwear_2.$rep.json" \
+    '{l1: $l1, l2: $l2, t1: $t1, t2: $t2, z1: $z1, z2: $z2, b1: $b1[0], b2: $b2[0]}' >>"$WORK/rounds.jsonl" ||
+    die "jq could not record round $rep"
 done
-((S1 == STEPS && S2 == STEPS && P1 == 1 && P2 == 2)) || die "unexpected timed block in the LIGGGHTS logs"
 
-LIG_VERSION=$(sed -n '1s/^LIGGGHTS (Version \([^,]*\),.*/\1/p' "$WORK/log.run1")
-[[ $(jq -r .metadata.model "$WORK/bionicwear_1.json") == $(jq -r .metadata.model "$WORK/bionicwear_2.json") ]] ||
-  die "the bionicwear runs at 1 and 2 threads report different models"
+LIG_VERSION=$(sed -n '1s/^LIGGGHTS (Version \([^,]*\),.*/\1/p' "$WORK/log.run1.1")
 CPU=$(awk -F': *' '/^model name/ {print $2; exit}' /proc/cpuinfo)
 MACHINE="$(uname -n), ${CPU:-$(uname -m)}, $(nproc) cores, load $LOAD0 at the start"
 
-json=$(jq -n \
-  --argjson l1 "$L1" --argjson l2 "$L2" \
-  --slurpfile b1 "$WORK/bionicwear_1.json" --slurpfile b2 "$WORK/bionicwear_2.json" \
-  --argjson z1 "$Z1" --argjson z2 "$Z2" --argjson tol "$CONTACT_TOL" \
+json=$(jq -s \
+  --argjson tol "$CONTACT_TOL" \
   --argjson np "$PARTICLES" --argjson steps "$STEPS" --argjson nsettle "$NSETTLE" --argjson nwarm "$NWARM" \
-  --argjson thermo "$THERMO" --argjson t1 "$T1" --argjson t2 "$T2" \
+  --argjson thermo "$THERMO" \
   --arg machine "$MACHINE" --arg date "$(date -u +%Y-%m-%dT%H:%M:%SZ)" \
   --arg bwv "$BW_VERSION" --arg ligv "$LIG_VERSION" --arg work "$WORK" --arg bin "$BIN_SRC" \
   --arg load1 "$(cut -d' ' -f1-3 /proc/loadavg)" '
-  ($b1[0]) as $B1 | ($b2[0]) as $B2 |
-  ($B1.contacts_per_particle) as $zb | (($z1 + $z2) / 2) as $zl |
+  def median: sort | if length % 2 == 1 then .[length / 2 | floor] else (.[length / 2 - 1] + .[length / 2]) / 2 end;
+  . as $R |
+  ($R | map(.b1.particle_steps_per_s)) as $bw1 | ($R | map(.b2.particle_steps_per_s)) as $bw2 |
+  ($R | map(.l1)) as $lg1 | ($R | map(.l2)) as $lg2 |
+  ($R | map(.b1.contacts_per_particle) | median) as $zb |
+  ($R | map((.z1 + .z2) / 2) | median) as $zl |
   (if $zb > 0 then ((($zl - $zb) | fabs) / $zb) elif $zl == $zb then 0 else null end) as $rel |
   {
-    liggghts_1: $l1, liggghts_2: $l2,
-    bionicwear_1: $B1.particle_steps_per_s, bionicwear_2: $B2.particle_steps_per_s,
-    ratio_1: ($B1.particle_steps_per_s / $l1), ratio_2: ($B2.particle_steps_per_s / $l2),
-    liggghts_loop_s_1_2: [$t1, $t2], bionicwear_seconds_1_2: [$B1.seconds, $B2.seconds],
+    liggghts_1: ($lg1 | median), liggghts_2: ($lg2 | median),
+    bionicwear_1: ($bw1 | median), bionicwear_2: ($bw2 | median),
+    ratio_1: ($R | map(.b1.particle_steps_per_s / .l1) | median),
+    ratio_2: ($R | map(.b2.particle_steps_per_s / .l2) | median),
+    scaling_bionicwear: ($R | map(.b2.particle_steps_per_s / .b1.particle_steps_per_s) | median),
+    scaling_liggghts: ($R | map(.l2 / .l1) | median),
+    rounds: ($R | length),
+    per_round: ($R | map({liggghts_1: .l1, liggghts_2: .l2,
+                          bionicwear_1: .b1.particle_steps_per_s, bionicwear_2: .b2.particle_steps_per_s,
+                          ratio_1: (.b1.particle_steps_per_s / .l1), ratio_2: (.b2.particle_steps_per_s / .l2),
+                          liggghts_loop_s_1_2: [.t1, .t2], bionicwear_seconds_1_2: [.b1.seconds, .b2.seconds]})),
     contacts_per_particle_liggghts: $zl,
     contacts_per_particle_bionicwear: $zb,
-    contacts_per_particle_liggghts_1_2: [$z1, $z2],
-    contacts_per_particle_bionicwear_1_2: [$B1.contacts_per_particle, $B2.contacts_per_particle],
+    contacts_per_particle_liggghts_1_2: [($R | map(.z1) | median), ($R | map(.z2) | median)],
+    contacts_per_particle_bionicwear_1_2: [$zb, ($R | map(.b2.contacts_per_particle) | median)],
     contacts_rel_diff: $rel,
     contacts_tolerance: $tol,
     contacts_agree: ($rel != null and $rel <= $tol),
-    contacts_definition: ("particle-particle contacts (overlapping pairs) x 2 / N, walls excluded, averaged over the timed block: LIGGGHTS compute contact/atom reduced ave every \($thermo) steps (1- and 2-rank runs averaged); bionicwear bench contacts_per_particle every 100 steps"),
-    wall_contacts_per_particle_bionicwear: $B1.wall_contacts_per_particle,
+    contacts_definition: ("particle-particle contacts (overlapping pairs) x 2 / N, walls excluded, averaged over the timed block: LIGGGHTS compute contact/atom reduced ave every \($thermo) steps (1- and 2-rank runs averaged); bionicwear bench contacts_per_particle every 100 steps; medians over the rounds"),
+    wall_contacts_per_particle_bionicwear: ($R | map(.b1.wall_contacts_per_particle) | median),
     particles: $np, steps: $steps, settle_steps: $nsettle, warm_steps: $nwarm,
     machine: $machine, load_at_end: $load1, date: $date,
-    bionicwear_version: $bwv, bionicwear_model: $B1.metadata.model, bionicwear_binary: $bin,
+    bionicwear_version: $bwv, bionicwear_model: $R[0].b1.metadata.model, bionicwear_binary: $bin,
     liggghts_version: $ligv, logs: $work
-  }') || die "jq could not assemble the result"
+  }' "$WORK/rounds.jsonl") || die "jq could not assemble the result"
 echo "$json"
 if [[ $(jq -r .contacts_agree <<<"$json") != true ]]; then
   echo "bench-liggghts: contacts per particle differ: LIGGGHTS $(jq -r .contacts_per_particle_liggghts <<<"$json")," \

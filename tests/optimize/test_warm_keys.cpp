@@ -1,0 +1,96 @@
+// Warm-started chute evaluations in a study file (docs/optimize.md,
+// "Warm-started evaluations"): warm_start = "smooth" | "design" with
+// warm_design, their cache keys and their bad input.  The DEM side of a
+// warm start is in tests/studies/test_warm_start.cpp.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include <toml++/toml.h>
+
+#include "util/error.hpp"
+#include "optimize/run.hpp"
+#include "studies/chute_objective.hpp"
+#include "helpers.hpp"
+
+using namespace bionicwear;
+using namespace bionicwear::opt;
+
+namespace {
+
+const std::string kCheck = "opt/warm_check_s3_design.toml";
+
+/// The shipped warm-start check with `from` replaced by `to` (once),
+/// parsed as a sweep.
+Study check_study(const std::string& from = {}, const std::string& to = {}) {
+  studies::register_chute_objectives();
+  const std::string file = test::source("studies/" + kCheck);
+  std::string text = test::read_text(file);
+  if (!from.empty()) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in " + kCheck);
+    text.replace(at, from.size(), to);
+  }
+  return parse_study(toml::parse(text), file, "sweep");
+}
+
+std::string key_of(const std::string& from = {}, const std::string& to = {}) {
+  return make_study_evaluator(check_study(from, to))->key();
+}
+
+std::string check_error(const std::string& from, const std::string& to) {
+  try {
+    key_of(from, to);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for " << from << " -> " << to;
+  return {};
+}
+
+}  // namespace
+
+TEST(WarmKeys, TheSourceDesignIsPartOfTheKey) {
+  const std::string design = key_of();
+  EXPECT_NE(design.find("|warm design "), std::string::npos) << design;
+  EXPECT_NE(design.find("abrasive_d0_g3"), std::string::npos) << design;
+  // another source, the smooth stream, the base design, a cold start and
+  // another re-settle: five other keys
+  const std::string other = key_of("designs/abrasive_d0_g3.toml", "designs/abrasive_a0_g3.toml");
+  const std::string smooth = key_of("warm_start = \"design\"\nwarm_design = \"../designs/abrasive_d0_g3.toml\"",
+                                    "warm_start = \"smooth\"");
+  const std::string base = key_of("warm_design = \"../designs/abrasive_d0_g3.toml\"\n", "");
+  const std::string cold = key_of("warm_start = \"design\"\nwarm_design = \"../designs/abrasive_d0_g3.toml\"\n"
+                                  "resettle_s = 0.05",
+                                  "");
+  const std::string longer = key_of("resettle_s = 0.05", "resettle_s = 0.1");
+  for (const auto* k : {&other, &smooth, &base, &cold, &longer}) EXPECT_NE(*k, design);
+  EXPECT_NE(smooth.find("|warm smooth resettle 0.05"), std::string::npos) << smooth;
+  EXPECT_NE(base.find("|warm design "), std::string::npos);
+  EXPECT_NE(base, smooth);
+  EXPECT_EQ(cold.find("|warm"), std::string::npos) << cold;
+}
+
+TEST(WarmKeys, BadInputNamesKeyValueAndRule) {
+  std::string e = check_error("warm_start = \"design\"", "warm_start = \"nearby\"");
+  EXPECT_NE(e.find("objective.warm_start"), std::string::npos) << e;
+  EXPECT_NE(e.find("'nearby'"), std::string::npos) << e;
+  EXPECT_NE(e.find("design (from a textured design's steady stream"), std::string::npos) << e;
+
+  e = check_error("abrasive_d0_g3.toml", "no_such_design.toml");
+  EXPECT_NE(e.find("objective.warm_design"), std::string::npos) << e;
+  EXPECT_NE(e.find("design file not found"), std::string::npos) << e;
+
+  e = check_error("abrasive_d0_g3.toml", "erosive_g2.toml");  // an impact chute under a loading chute's study
+  EXPECT_NE(e.find("objective.warm_design"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be a loading chute"), std::string::npos) << e;
+
+  e = check_error("warm_start = \"design\"", "warm_start = \"smooth\"");  // warm_design without its switch
+  EXPECT_NE(e.find("objective.warm_design"), std::string::npos) << e;
+  EXPECT_NE(e.find("warm_start = \"design\" only"), std::string::npos) << e;
+
+  e = check_error("resettle_s = 0.05", "resettle_s = -0.05");
+  EXPECT_NE(e.find("objective.resettle_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be >= 0"), std::string::npos) << e;
+}
