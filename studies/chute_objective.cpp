@@ -67,17 +67,10 @@ class ChuteEvaluator : public opt::Evaluator {
  public:
   ChuteEvaluator(bool abrasive, const opt::ObjectiveConfig& cfg) : abrasive_(abrasive) {
     TomlReader& k = *cfg.keys;
-    const fs::path designs = fs::path(BIONICWEAR_DESIGNS_DIR);
-    auto resolve = [&](const std::string& key, const std::string& fallback) {
-      const std::string v = k.string(key, "");
-      if (v.empty()) return designs / fallback;
-      fs::path p(v);
-      if (p.is_relative()) p = cfg.study_dir / p;
-      if (!fs::exists(p)) throw bad_value(k.path(key), "'" + v + "'", "design file not found (" + p.string() + ")");
-      return p;
-    };
-    base_ = design::load_design_params(resolve("design", abrasive ? "abrasive_g2.toml" : "erosive_g2.toml"));
-    smooth_ = design::load_design_params(resolve("smooth", abrasive ? "loading_smooth.toml" : "impact_smooth.toml"));
+    base_ = design::load_design_params(
+        resolve_design(k, cfg.study_dir, "design", abrasive ? "abrasive_g2.toml" : "erosive_g2.toml"));
+    smooth_ = design::load_design_params(
+        resolve_design(k, cfg.study_dir, "smooth", abrasive ? "loading_smooth.toml" : "impact_smooth.toml"));
     const auto want = abrasive ? design::TextureModel::abrasive : design::TextureModel::erosive;
     if (base_.texture.model != want)
       throw bad_value(k.path("design"), design::to_string(base_.texture.model),
@@ -88,7 +81,7 @@ class ChuteEvaluator : public opt::Evaluator {
     if (metric_ != "volume" && metric_ != "rate" && metric_ != "life_hours" && metric_ != "life_wear_m3")
       throw bad_value(k.path("metric"), "'" + metric_ + "'", "one of volume, rate, life_hours, life_wear_m3");
     if (is_life()) read_life_keys(k);
-    read_warm_keys(k);
+    read_warm_keys(k, cfg.study_dir);
     fid_ = read_fidelity(k, op_.scenario, level_);
     read_robust_keys(k, cfg);
     for (const auto& v : cfg.variables) {
@@ -119,7 +112,10 @@ class ChuteEvaluator : public opt::Evaluator {
       k += fmt::format("|operating {} aggregate {}", pts.dump(), opt::to_string(agg_));
     }
     if (blockage_) k += fmt::format("|blockage tol {}", blockage_tol_);
-    if (warm_) k += fmt::format("|warm smooth resettle {} overlap {}", resettle_s_, kWarmOverlapFraction);
+    if (warm_ == Warm::smooth) k += fmt::format("|warm smooth resettle {} overlap {}", resettle_s_, kWarmOverlapFraction);
+    if (warm_ == Warm::design)
+      k += fmt::format("|warm design {} resettle {} overlap {}", design::design_to_toml(warm_src_), resettle_s_,
+                       kWarmOverlapFraction);
     return k;
   }
   bool has_blockage() const override { return !is_life(); }
@@ -186,7 +182,27 @@ class ChuteEvaluator : public opt::Evaluator {
   }
 
  private:
+  enum class Warm { none, smooth, design };
+  /// A warm start's source: the particles, their slice's width, what they are.
+  struct SourceState {
+    std::vector<CaseParticle> particles;
+    double slice_width_m = 0;
+    std::string source;
+  };
+
   static std::string kVersionForKey() { return model_version(); }
+
+  /// The design file of [objective] `key` (relative to the study file),
+  /// or the shipped `fallback` when the key is absent.
+  static fs::path resolve_design(TomlReader& k, const fs::path& study_dir, const std::string& key,
+                                 const std::string& fallback) {
+    const std::string v = k.string(key, "");
+    if (v.empty()) return fs::path(BIONICWEAR_DESIGNS_DIR) / fallback;
+    fs::path p(v);
+    if (p.is_relative()) p = study_dir / p;
+    if (!fs::exists(p)) throw bad_value(k.path(key), "'" + v + "'", "design file not found (" + p.string() + ")");
+    return p;
+  }
 
   bool is_life() const { return metric_ == "life_hours" || metric_ == "life_wear_m3"; }
 
@@ -300,45 +316,78 @@ class ChuteEvaluator : public opt::Evaluator {
   /// stream at the end of its window (same seed and operating point), laid
   /// onto the candidate's slice and wall, re-settles for resettle_s and is
   /// measured over window_length_s; the smooth baselines themselves run
-  /// cold, and leave their state for the candidates.
-  void read_warm_keys(TomlReader& k) {
+  /// cold, and leave their state for the candidates.  warm_start =
+  /// "design": the same from a textured design's stream (`warm_design`,
+  /// default the base design), run cold once per seed and operating point
+  /// on each rank that needs it: a texture near the candidates' holds
+  /// nearly their hold-up, which the smooth stream does not.
+  void read_warm_keys(TomlReader& k, const fs::path& study_dir) {
     const std::string w = k.string("warm_start", "none");
-    if (w != "none" && w != "smooth")
+    if (w != "none" && w != "smooth" && w != "design")
       throw bad_value(k.path("warm_start"), "'" + w + "'",
                       "one of none (every case fills the chute from empty), smooth (candidates start from the "
-                      "smooth chute's steady stream)");
-    warm_ = w == "smooth";
-    if (warm_ && is_life())
+                      "smooth chute's steady stream), design (from a textured design's steady stream, warm_design)");
+    warm_ = w == "smooth" ? Warm::smooth : w == "design" ? Warm::design : Warm::none;
+    if (warm_ != Warm::none && is_life())
       throw bad_value(k.path("warm_start"), "'" + w + "'",
-                      "a life metric warm-starts its own epochs; warm_start = \"smooth\" is for one-window metrics");
-    if (!warm_) return;
+                      "a life metric warm-starts its own epochs; warm_start is for one-window metrics");
+    if (warm_ != Warm::design && k.get("warm_design"))
+      throw bad_value(k.path("warm_design"), toml_text(k.get("warm_design")),
+                      "is read with warm_start = \"design\" only");
+    if (warm_ == Warm::none) return;
     resettle_s_ = k.number("resettle_s", resettle_s_);
     require(resettle_s_ >= 0, k.path("resettle_s"), resettle_s_, "must be >= 0 (s)");
+    if (warm_ != Warm::design) return;
+    warm_src_ = k.get("warm_design") ? design::load_design_params(resolve_design(k, study_dir, "warm_design", ""))
+                                     : base_;
+    if (warm_src_.chute.kind != base_.chute.kind)
+      throw bad_value(k.path("warm_design"), "'" + warm_src_.name + "'",
+                      fmt::format("must be a {} chute, as the base design", design::to_string(base_.chute.kind)));
+  }
+
+  /// The state a warm-started candidate of operating point `point` starts
+  /// from: the smooth baseline's (kept when this rank ran it) or the warm
+  /// design's, run cold here when this rank has not run it yet.
+  const SourceState& source_state(const OperatingPoint& op, std::size_t point, std::uint64_t seed) {
+    const auto key = std::make_pair(seed, point);
+    auto it = source_states_.find(key);
+    if (it != source_states_.end()) return it->second;
+    const design::DesignParams& src = warm_ == Warm::design ? warm_src_ : smooth_;
+    const FidelitySettings fs = fid_.for_design(period_of(src));
+    const std::string what = warm_ == Warm::design ? fmt::format("design {}'s stream", src.name.empty() ? "(unnamed)" : src.name)
+                                                   : std::string("the smooth chute's stream");
+    ChuteCaseResult r;
+    try {
+      r = run_chute_case(src, op, fs, seed);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("the warm start's source ({}, seed {}) failed: {}", what, seed, e.what()));
+    }
+    return source_states_
+        .emplace(key, SourceState{std::move(r.final_particles), fs.slice_width_m,
+                                  fmt::format("{} at the end of its window (seed {})", what, seed)})
+        .first->second;
   }
 
   /// One case of design p at operating point `point` (its index; 0 without
-  /// [[objective.operating]]), cold or warm-started from the smooth stream.
+  /// [[objective.operating]]), cold or warm-started.
   ChuteCaseResult case_of(const design::DesignParams& p, const OperatingPoint& op, std::size_t point,
                           const FidelitySettings& f, std::uint64_t seed, bool baseline) {
-    if (!warm_) return run_chute_case(p, op, f, seed);
-    const auto key = std::make_pair(seed, point);
+    if (warm_ == Warm::none) return run_chute_case(p, op, f, seed);
     if (baseline) {
       ChuteCaseResult r = run_chute_case(p, op, f, seed);
-      smooth_states_[key] = {std::move(r.final_particles), f.slice_width_m};
+      if (warm_ == Warm::smooth)
+        source_states_[std::make_pair(seed, point)] = {
+            std::move(r.final_particles), f.slice_width_m,
+            fmt::format("the smooth chute's stream at the end of its window (seed {})", seed)};
       return r;
     }
-    auto it = smooth_states_.find(key);
-    if (it == smooth_states_.end()) {  // a rank that did not run this baseline runs its own
-      const FidelitySettings fs = fid_.for_design(period_of(smooth_));
-      ChuteCaseResult r = run_chute_case(smooth_, op, fs, seed);
-      it = smooth_states_.emplace(key, SmoothState{std::move(r.final_particles), fs.slice_width_m}).first;
-    }
+    const SourceState& s = source_state(op, point, seed);
     WarmStart w;
-    w.particles = &it->second.particles;
+    w.particles = &s.particles;
     w.resettle_s = resettle_s_;
     w.max_overlap_fraction = kWarmOverlapFraction;
-    w.slice_width_m = it->second.slice_width_m;
-    w.source = fmt::format("the smooth chute's stream at the end of its window (seed {})", seed);
+    w.slice_width_m = s.slice_width_m;
+    w.source = s.source;
     return run_chute_case(p, op, f, seed, {}, {}, &w);
   }
 
@@ -414,15 +463,12 @@ class ChuteEvaluator : public opt::Evaluator {
   double blockage_tol_ = 0.02;
   LifeSettings life_;
   double liner_m_ = 6e-3;
-  /// Warm starts: the smooth stream's state per (seed, operating point).
+  /// Warm starts: the source stream's state per (seed, operating point).
   static constexpr double kWarmOverlapFraction = 0.05;  ///< wall overlaps above 5 % of r are removed
-  struct SmoothState {
-    std::vector<CaseParticle> particles;
-    double slice_width_m = 0;
-  };
-  bool warm_ = false;
+  Warm warm_ = Warm::none;
+  design::DesignParams warm_src_;  ///< warm_start = "design": the source design
   double resettle_s_ = 0.05;
-  std::map<std::pair<std::uint64_t, std::size_t>, SmoothState> smooth_states_;
+  std::map<std::pair<std::uint64_t, std::size_t>, SourceState> source_states_;
 };
 
 }  // namespace
