@@ -154,6 +154,8 @@ void Farm::serve() {
 std::vector<Record> Farm::run(const std::vector<Task>& tasks,
                               const std::function<void(std::size_t, const Record&, bool)>& on_done) {
   const auto t_run = Clock::now();
+  const std::int64_t evaluated0 = stats_.evaluated;
+  const double eval_wall0 = stats_.eval_wall_s;
   double waiting = 0;
   std::vector<Record> out(tasks.size());
   std::vector<int> attempts(tasks.size(), 0);
@@ -281,6 +283,9 @@ std::vector<Record> Farm::run(const std::vector<Task>& tasks,
     if (on_done) on_done(i, out[i], true);
   }
   const double wall = seconds_since(t_run);
+  if (stats_.evaluated > evaluated0)
+    stats_.batches.push_back({static_cast<std::int64_t>(tasks.size()), stats_.evaluated - evaluated0, wall,
+                              stats_.eval_wall_s - eval_wall0});
   stats_.run_wall_s += wall;
   stats_.coordinator_s += std::max(0.0, wall - waiting);
   return out;

@@ -47,6 +47,15 @@ struct FarmOptions {
   bool retry_cached_failures = false;  ///< re-run failures found in the history
 };
 
+/// One call of Farm::run (a batch: the baselines, a generation, a
+/// sweep's grid, one NLopt point).
+struct BatchStats {
+  std::int64_t tasks = 0;      ///< tasks handed in
+  std::int64_t evaluated = 0;  ///< of them evaluated now (the rest from the cache or duplicates)
+  double wall_s = 0;           ///< wall time of the batch
+  double eval_wall_s = 0;      ///< sum of its evaluations' wall times
+};
+
 struct FarmStats {
   std::int64_t evaluated = 0;      ///< new evaluations
   std::int64_t cache_hits = 0;
@@ -54,6 +63,7 @@ struct FarmStats {
   double eval_wall_s = 0;          ///< sum of evaluation wall times
   double coordinator_s = 0;        ///< rank 0 time spent outside waiting (I/O, bookkeeping, MPI)
   double run_wall_s = 0;           ///< wall time inside run()
+  std::vector<BatchStats> batches;  ///< one per run() call that evaluated something, in order
 };
 
 class Farm {

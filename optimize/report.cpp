@@ -312,6 +312,10 @@ nlohmann::json summary_json(const Study& s, const RunResult& res, const History&
   j["wall_s"] = res.wall_s;
   j["eval_wall_s"] = res.stats.eval_wall_s;
   j["coordinator_s"] = res.stats.coordinator_s;
+  j["batches"] = nlohmann::json::array();
+  for (const auto& b : res.stats.batches)
+    j["batches"].push_back(
+        {{"tasks", b.tasks}, {"evaluated", b.evaluated}, {"wall_s", b.wall_s}, {"eval_wall_s", b.eval_wall_s}});
   j["ranks"] = res.ranks;
   j["seed"] = s.seed;
   j["warnings"] = res.warnings;

@@ -2,8 +2,9 @@
 # Farm benchmark (docs/benchmarks.md, "MPI farm"): one study run on 1 rank
 # and on 2 ranks, REPS times each, alternating.  Prints per run the run wall,
 # the evaluations' summed and mean wall (a mean that grows with the ranks:
-# the evaluations slow each other down, e.g. sharing memory bandwidth) and
-# the coordinator's time.
+# the evaluations slow each other down, e.g. sharing memory bandwidth), the
+# coordinator's time and the wall time of the largest batch (summary.json
+# `batches`: a generation, without the baselines before it).
 # Usage: bench_farm.sh [path/to/bionicwear] [study.toml] [REPS]
 #   default study: bench_sleep_sweep.toml (8 candidates x 0.5 s sleep)
 #   the DEM:       bench_farm_dem.toml (one NSGA-II generation of 8 chute cases)
@@ -37,9 +38,13 @@ walls = []
 for line in open(f"{out}/history.jsonl"):
     r = json.loads(line)
     walls.append(r.get("eval", {}).get("wall_s", 0.0) or 0.0)
+# the largest batch: a sweep's grid, a population's generation
+big = max(s.get("batches", []), key=lambda b: b["evaluated"], default=None)
+gen = (f", largest batch {big['evaluated']} evaluations in {big['wall_s']:.2f} s"
+       if big else "")
 print(f"ranks {n}: run wall {s['wall_s']:.2f} s (process {t1 - t0:.2f} s), {len(walls)} evaluations: "
       f"summed {sum(walls):.2f} s, mean {sum(walls) / max(1, len(walls)):.2f} s, "
-      f"coordinator {s['coordinator_s'] * 1000:.1f} ms", flush=True)
+      f"coordinator {s['coordinator_s'] * 1000:.1f} ms{gen}", flush=True)
 PY
   done
 done

@@ -201,6 +201,18 @@ TEST(Population, ConstrainedTwoObjectiveFrontIsFeasibleAndCoversTheTrueFront) {
   EXPECT_GE(j["hypervolume"].get<double>() / hv_true, 0.98);
   EXPECT_EQ(j["hypervolume_history"].size(), static_cast<std::size_t>(s.optimizer.generations + 1));
   EXPECT_EQ(j["hv_reference"], nlohmann::json::parse("[1.1, 10.0]"));
+  // One batch per farm call: the baselines, then a generation at a time
+  // (the evaluations of every batch add up to the run's).
+  ASSERT_FALSE(j["batches"].empty());
+  std::int64_t evaluated = 0;
+  for (const auto& b : j["batches"]) {
+    EXPECT_GT(b["evaluated"].get<std::int64_t>(), 0) << b.dump();
+    EXPECT_LE(b["evaluated"].get<std::int64_t>(), b["tasks"].get<std::int64_t>()) << b.dump();
+    EXPECT_GE(b["wall_s"].get<double>(), 0) << b.dump();
+    evaluated += b["evaluated"].get<std::int64_t>();
+  }
+  EXPECT_EQ(evaluated, j["evaluations"]["new"].get<std::int64_t>()) << j["evaluations"].dump();
+  EXPECT_EQ(j["batches"][1]["tasks"].get<std::int64_t>(), s.optimizer.population) << j["batches"].dump();
   // pareto.csv: the variables then each objective by name; every row feasible.
   std::ifstream in(out + "/pareto.csv");
   std::string line;
