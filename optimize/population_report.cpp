@@ -72,7 +72,7 @@ void plots(const Study& s, RunResult& r, const fs::path& dir, const std::vector<
   write_file_atomic(dir / "pareto.dat", d.str());
   const std::string gp = fmt::format(
       "set terminal pngcairo size 900,650 noenhanced\nset output 'pareto.png.tmp'\n"
-      "set title '{}: non-dominated set ({} points)'\nset xlabel '{}{}'\nset ylabel '{}'\nset grid\nset key best\n"
+      "set title '{}: non-dominated set ({} points)'\nset xlabel '{}{}'\nset ylabel '{}'\nset grid\nset key top right box opaque\n"
       "plot 'pareto.dat' index 1 using 1:2 with points pt 7 ps 0.4 lc rgb '#aaaaaa' title 'feasible points', \\\n"
       "     '' index 0 using 1:2 with linespoints pt 7 ps 0.9 lc rgb 'red' title 'non-dominated', \\\n"
       "     '' index 2 using 1:2 with points pt 3 ps 3 lw 2 lc rgb 'blue' title 'start design'\n",
@@ -93,10 +93,13 @@ void plots(const Study& s, RunResult& r, const fs::path& dir, const std::vector<
                                 s.name));
   for (const char* sc : {"pareto", "hypervolume"}) {
     std::string warning;
-    if (!run_gnuplot_file(dir, std::string(sc) + ".gp", &warning)) r.warnings.push_back(warning);
+    const bool ok = run_gnuplot_file(dir, std::string(sc) + ".gp", &warning);
+    if (!ok) r.warnings.push_back(warning);
+    // the PNG replaces the last one only when gnuplot finished it
     std::error_code ec;
-    const fs::path png = dir / (std::string(sc) + ".png");
-    if (fs::exists(png.string() + ".tmp")) fs::rename(png.string() + ".tmp", png, ec);
+    const fs::path png = dir / (std::string(sc) + ".png"), tmp = png.string() + ".tmp";
+    if (ok && fs::exists(tmp) && fs::file_size(tmp, ec) > 0) fs::rename(tmp, png, ec);
+    else fs::remove(tmp, ec);
   }
 }
 

@@ -344,6 +344,11 @@ void ChuteMeter::close_window(const dem::System& sys, double t) {
   const bool s3 = op_.scenario == ChuteScenario::s3_loading;
   const size_t nt = tri_zone_.size();
   ChuteCaseResult& res = res_;
+  if (holdup_n_ == 0) {  // a window shorter than the 0.05 s sampling: its end is the sample
+    holdup_sum_ += holdup(sys);
+    ++holdup_n_;
+    for (auto& pr : probes_) pr.sample(sys);
+  }
   res.window_s = t - res.window_begin_s;
   res.outlet_rate_kg_s = (sys.sensor_mass(kSensor) - outlet0_) / res.window_s;
   res.tri_wear_m3.assign(nt, 0);

@@ -370,6 +370,29 @@ objectives = ["wear", "throughput_ratio"]
   fs::remove_all(out);
 }
 
+TEST(Population, PlotsOfTheFrontAndTheHypervolumeAreDrawn) {
+  if (!fs::exists("/usr/bin/gnuplot")) GTEST_SKIP() << "no gnuplot";
+  const std::string out = made_tmpdir("plots");
+  ASSERT_EQ(sh(cli() + " optimize " + source("studies/opt/constr_nsga2.toml") + " -o " + out +
+               " -q --max-evals 200 2> " + out + ".err"),
+            0)
+      << read_text(out + ".err");
+  for (const char* png : {"pareto.png", "hypervolume.png", "convergence.png"}) {
+    const fs::path p = fs::path(out) / png;
+    ASSERT_TRUE(fs::exists(p)) << png;
+    EXPECT_GT(fs::file_size(p), 1000u) << png;
+    std::ifstream in(p, std::ios::binary);
+    char sig[8] = {};
+    in.read(sig, 8);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG") << png;
+    EXPECT_FALSE(fs::exists(p.string() + ".tmp")) << png;
+  }
+  const auto j = read_json(out + "/summary.json");
+  for (const auto& w : j["warnings"]) EXPECT_EQ(w.get<std::string>().find("gnuplot"), std::string::npos) << w;
+  fs::remove_all(out);
+  fs::remove(out + ".err");
+}
+
 // ------------------------------------------------------- active bounds ----
 TEST(Report, ActiveBoundsFlagBoundAndRuleActiveAtTheBestForEveryAlgorithm) {
   const std::string base = made_tmpdir("active");

@@ -133,9 +133,11 @@ a0 = [3.0]
   EXPECT_NE(from.find("design abrasive_d0_g3's stream at the end of its window (seed 3)"), std::string::npos) << from;
   EXPECT_NEAR(e.extra["simulated_time_s"].get<double>(), 0.015, 2e-3);  // re-settle + window, no fill
   EXPECT_GT(e.extra["max_particles"].get<double>(), 0);
+  EXPECT_GT(e.extra["holdup_kg"].get<double>(), 0) << "a window shorter than the hold-up sampling still has one";
   // cold, the same candidate fills from empty instead
   const Evaluation c = make_study_evaluator(study("warm_start = \"none\""))->evaluate({{{"a0", 3.0}}}, 3, 0);
   ASSERT_TRUE(c.ok) << c.error;
   EXPECT_TRUE(c.extra["warm_start"].is_null());
   EXPECT_NEAR(c.extra["simulated_time_s"].get<double>(), 0.03, 2e-3);
+  EXPECT_GT(c.extra["holdup_kg"].get<double>(), 0);
 }
