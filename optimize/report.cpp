@@ -338,9 +338,10 @@ std::string report_md(const Study& s, const RunResult& res, const OptimizeOption
     md << "## Best design\n\n| variable | value |\n|---|---|\n";
     for (const auto& [n, v] : best->x) md << "| " << n << " | " << fmt::format("{:.6g}", v) << " |\n";
     md << fmt::format("\nObjective {:.6g} ± {} ({} replicates), reduction {:.2f} % vs smooth, throughput ratio {:.4f} "
-                      "(constraint ≥ {:.4f}).\n\n",
+                      "({}).\n\n",
                       best->mean, std_text(*best, res), best->n_ok, reduction_pct(res, best->mean), best->throughput_ratio,
-                      1.0 - s.throughput_tol);
+                      s.throughput_constraint ? fmt::format("constraint ≥ {:.4f}", 1.0 - s.throughput_tol)
+                                              : std::string("no throughput constraint"));
     if (cmp.start && cmp.start != best)
       md << fmt::format("Against the start design (order {}, objective {:.6g}): the best is {:.2f} % lower; the "
                         "difference {:.3g} is {:.1f} standard errors ({:.3g}).\n\n",
