@@ -137,7 +137,12 @@ void Farm::serve() {
   stopped_ = true;  // workers never send stop
   for (;;) {
     MPI_Status st;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    // Polled: an idle worker (while rank 0 runs a baseline, or at the end of
+    // a generation) sleeps instead of spinning a core in a blocking probe.
+    for (int flag = 0; !flag;) {
+      MPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
+      if (!flag) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     if (st.MPI_TAG == kTagStop) {
       MPI_Recv(nullptr, 0, MPI_CHAR, 0, kTagStop, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       return;
@@ -255,15 +260,13 @@ std::vector<Record> Farm::run(const std::vector<Task>& tasks,
         local_task = -1;
         --outstanding;
       }
+      // Polled, never a blocking MPI_Probe: Open MPI's blocking wait spins
+      // a core at 100 %, which a single long task (a baseline) or the last
+      // tasks of a generation would take from the ranks' own threads.
       for (;;) {
         int flag = 0;
         MPI_Status st;
-        if (local_task >= 0 || !done.empty()) {
-          MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
-        } else if (outstanding > 0) {
-          MPI_Probe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &st);  // nothing local: block
-          flag = 1;
-        }
+        if (outstanding > 0) MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
         if (!flag) break;
         const std::string msg = recv_string(st.MPI_SOURCE, kTagResult, nullptr);
         const nlohmann::json j = nlohmann::json::parse(msg);
@@ -271,7 +274,9 @@ std::vector<Record> Farm::run(const std::vector<Task>& tasks,
         busy[static_cast<std::size_t>(st.MPI_SOURCE)] = -1;
         --outstanding;
       }
-      if (done.empty()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      // (a millisecond when only workers are busy: their results wait that
+      // long at most, against evaluations of seconds to minutes)
+      if (done.empty()) std::this_thread::sleep_for(std::chrono::microseconds(local_task >= 0 ? 100 : 1000));
     }
     waiting += seconds_since(tw);
     dispatch();  // refill freed slots first ...
