@@ -7,6 +7,7 @@
 
 #include "dem/contact/registry.hpp"
 #include "dem/core/integrator.hpp"
+#include "dem/core/pair_law_x2.hpp"
 #include "dem/core/threading.hpp"
 
 namespace bionicwear::dem {
@@ -134,6 +135,49 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
   return static_cast<int64_t>(my_touch.size());
 }
 
+// The default law two pairs at a time (pair_law_x2.hpp), the same to the
+// last bit as the scalar loop below; returns the pairs done (an even
+// number: an odd last one is left to the scalar loop).
+size_t ContactForces::pair_forces_x2(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out,
+                                     uint32_t* out_j) {
+  Particles& P = c.P;
+  PairList& L = c.pairs;
+  const Periodic per(c.prm);
+  const double ovl = c.prm.max_overlap_fraction;
+  const size_t n2 = my_touch.size() & ~size_t{1};
+  for (size_t s = 0; s < n2; s += 2) {
+    const uint32_t i0 = my_touch[s].i, k0 = my_touch[s].k, i1 = my_touch[s + 1].i, k1 = my_touch[s + 1].k;
+    const uint32_t j0 = L.nb_j[k0], j1 = L.nb_j[k1];
+    const PairCoeffs& c0 = c.mats.coeffs(P.mat[i0], P.mat[j0]);
+    const PairCoeffs& c1 = c.mats.coeffs(P.mat[i1], P.mat[j1]);
+    x2::PairIn in{x2::load(per.min_image(P.x[i0] - P.x[j0]), per.min_image(P.x[i1] - P.x[j1])),
+                  x2::load(P.r[i0], P.r[i1]),
+                  x2::load(P.r[j0], P.r[j1]),
+                  x2::load(P.m[i0], P.m[i1]),
+                  x2::load(P.m[j0], P.m[j1]),
+                  x2::load(P.v[i0], P.v[i1]),
+                  x2::load(P.v[j0], P.v[j1]),
+                  x2::load(P.w[i0], P.w[i1]),
+                  x2::load(P.w[j0], P.w[j1]),
+                  x2::load(c0.e_star, c1.e_star),
+                  x2::load(c0.g_star, c1.g_star),
+                  x2::load(c0.damp_factor, c1.damp_factor),
+                  x2::load(c0.mu_s, c1.mu_s),
+                  x2::load(c0.mu_r, c1.mu_r),
+                  x2::load(L.nb_xi[k0], L.nb_xi[k1])};
+    const x2::PairOut2 o = x2::law(in, c.prm.dt);
+    L.nb_xi[k0] = x2::lane0(in.xi);
+    L.nb_xi[k1] = x2::lane1(in.xi);
+    out[s] = {x2::lane0(o.f), x2::lane0(o.ti), x2::lane0(o.tj)};
+    out[s + 1] = {x2::lane1(o.f), x2::lane1(o.ti), x2::lane1(o.tj)};
+    out_j[s] = j0;
+    out_j[s + 1] = j1;
+    if (x2::lane0(o.delta) > ovl * std::min(P.r[i0], P.r[j0])) P.blowup[i0] = kBlowupOverlap;
+    if (x2::lane1(o.delta) > ovl * std::min(P.r[i1], P.r[j1])) P.blowup[i1] = kBlowupOverlap;
+  }
+  return n2;
+}
+
 // The contact law on the touching entries (in their order): one slot of
 // `out` each, its second particle in `out_j`.
 void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out,
@@ -144,7 +188,10 @@ void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>&
   const double dt = c.prm.dt;
   const ContactModel& model = c.prm.model;
   const double ovl = c.prm.max_overlap_fraction;
-  for (size_t s = 0; s < my_touch.size(); ++s) {
+  const bool default_law = model.normal == NormalPart::Hertz && model.damping == DampingPart::HertzRestitution &&
+                           model.tangential == TangentialPart::MindlinNoSlip &&
+                           model.rolling == RollingPart::ConstantDirectional && !model.clamp_attraction;
+  for (size_t s = default_law ? pair_forces_x2(c, my_touch, out, out_j) : 0; s < my_touch.size(); ++s) {
     const uint32_t i = my_touch[s].i, k = my_touch[s].k;
     const uint32_t j = L.nb_j[k];
     const double ri = P.r[i], rj = P.r[j];

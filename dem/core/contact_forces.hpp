@@ -67,6 +67,8 @@ class ContactForces {
   static void adapt_split(std::vector<double>& split, std::vector<double>& time, int nth);
   int64_t find_touching(const Share& sh, const ForceContext& c, std::vector<Touch>& my_touch);
   void pair_forces(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out, uint32_t* out_j);
+  static size_t pair_forces_x2(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out,
+                               uint32_t* out_j);
   void place_slots(int tid, int nt, const Share& sh);
   void build_reverse_touch(size_t n, const uint32_t* slot_j, size_t nslots);
   int gather(const Share& sh, bool kick, const PairOut* outp, const ForceContext& c, std::vector<WearRecord>& rec,
