@@ -7,7 +7,9 @@
 
 #include "dem/contact/registry.hpp"
 #include "dem/core/integrator.hpp"
+#if defined(__SSE2__)
 #include "dem/core/pair_law_x2.hpp"
+#endif
 #include "dem/core/threading.hpp"
 
 namespace bionicwear::dem {
@@ -140,6 +142,10 @@ int64_t ContactForces::find_touching(const Share& sh, const ForceContext& c, std
 // number: an odd last one is left to the scalar loop).
 size_t ContactForces::pair_forces_x2(const ForceContext& c, const std::vector<Touch>& my_touch, PairOut* out,
                                      uint32_t* out_j) {
+#if !defined(__SSE2__)
+  (void)c, (void)my_touch, (void)out, (void)out_j;
+  return 0;  // no SSE2 (not x86-64): the scalar loop does every pair
+#else
   Particles& P = c.P;
   PairList& L = c.pairs;
   const Periodic per(c.prm);
@@ -176,6 +182,7 @@ size_t ContactForces::pair_forces_x2(const ForceContext& c, const std::vector<To
     if (x2::lane1(o.delta) > ovl * std::min(P.r[i1], P.r[j1])) P.blowup[i1] = kBlowupOverlap;
   }
   return n2;
+#endif
 }
 
 // The contact law on the touching entries (in their order): one slot of
