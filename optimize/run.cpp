@@ -23,6 +23,22 @@ double mean_standard_error(const RunResult& r, const CandidateResult& c) {
   return sd / std::sqrt(static_cast<double>(std::max(c.n_ok, 1)));
 }
 
+/// A warning when the history holds records of another evaluator key
+/// (other objective settings or fidelity, or another bionicwear model):
+/// they stay in the file but are never reused, so a resumed run evaluates
+/// those points again; empty when there are none.
+static std::string foreign_records(const History& hist, const std::string& evaluator_key) {
+  const std::string mine = cache_key(evaluator_key, Task{}).substr(0, 16);
+  std::size_t other = 0;
+  for (const auto& r : hist.records())
+    if (r.task.key.compare(0, 16, mine) != 0) ++other;
+  if (other == 0) return {};
+  return fmt::format("history.jsonl: {} of its {} records were evaluated with other settings or another bionicwear "
+                     "model (their cache key differs); they are kept but not reused, so those points are evaluated "
+                     "again",
+                     other, hist.records().size());
+}
+
 RunResult run_study(const Study& s, const OptimizeOptions& opt, const MpiSession& mpi) {
   RunResult res;
   res.command = s.command;
@@ -46,6 +62,10 @@ RunResult run_study(const Study& s, const OptimizeOptions& opt, const MpiSession
   res.history_repaired = hist.repaired_lines();
   if (res.history_repaired > 0)
     res.warnings.push_back(fmt::format("history.jsonl: cut {} torn line(s) left by a killed run", res.history_repaired));
+  if (const std::string w = foreign_records(hist, ev->key()); !w.empty()) {
+    res.warnings.push_back(w);
+    if (opt.log) fmt::print(stderr, "bionicwear {}: warning: {}\n", s.command, w);
+  }
   FarmOptions fo = opt.farm;
   fo.retry_cached_failures = opt.retry_failed;
   Farm farm(*ev, hist, mpi.size(), fo);

@@ -761,3 +761,27 @@ TEST(Study, DesignRulesMergeWithTheStudysOwn) {
     EXPECT_NE(m.find("looser than the design rule \"c0 > 2*a0\""), std::string::npos) << m;
   }
 }
+
+TEST(Resume, RecordsOfOtherSettingsAreNotReusedAndTheRunSaysSo) {
+  const std::string base = tmpdir("foreign");
+  const std::string f = write_study(base, kSweepStudy);
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/out -q --no-plots"), 0);
+  const auto first = read_history(base + "/out");
+  ASSERT_FALSE(first.empty());
+  EXPECT_TRUE(read_json(base + "/out/summary.json")["warnings"].empty());
+  // The same study edited (another objective setting) and run on the same
+  // folder: it resumes, but none of the history applies.
+  std::string other = kSweepStudy;
+  other.replace(other.find("noise = 0.05"), 12, "noise = 0.04");
+  ASSERT_EQ(write_study(base, other), f);
+  ASSERT_EQ(sh(cli() + " sweep " + f + " -o " + base + "/out --no-plots > /dev/null 2> " + base + "/err.txt"), 0);
+  const auto j = read_json(base + "/out/summary.json");
+  ASSERT_EQ(j["warnings"].size(), 1u) << j["warnings"].dump();
+  const std::string w = j["warnings"][0].get<std::string>();
+  EXPECT_NE(w.find(fmt::format("{} of its {} records", first.size(), first.size())), std::string::npos) << w;
+  EXPECT_NE(w.find("not reused"), std::string::npos) << w;
+  EXPECT_NE(read_text(base + "/err.txt").find("not reused"), std::string::npos) << "said when the run starts";
+  EXPECT_EQ(j["evaluations"]["new"].get<std::size_t>(), first.size());
+  EXPECT_EQ(read_history(base + "/out").size(), 2 * first.size());
+  fs::remove_all(base);
+}
