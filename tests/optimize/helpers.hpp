@@ -65,9 +65,10 @@ inline std::string read_text(const std::string& f) {
   return ss.str();
 }
 /// The shipped study studies/`name` with the first `from` replaced by `to`
-/// (when given), parsed for `optimize`.  Objectives it names must be
-/// registered first.
-inline Study shipped_study(const std::string& name, const std::string& from = {}, const std::string& to = {}) {
+/// (when given), parsed for `command` (optimize or sweep).  Objectives it
+/// names must be registered first.
+inline Study shipped_study(const std::string& name, const std::string& from = {}, const std::string& to = {},
+                           const std::string& command = "optimize") {
   const std::string file = source("studies/" + name);
   std::string text = read_text(file);
   if (!from.empty()) {
@@ -75,7 +76,7 @@ inline Study shipped_study(const std::string& name, const std::string& from = {}
     if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in " + name);
     text.replace(at, from.size(), to);
   }
-  return parse_study(toml::parse(text), file, "optimize");
+  return parse_study(toml::parse(text), file, command);
 }
 inline nlohmann::json read_json(const std::string& f) {
   std::ifstream in(f);

@@ -26,14 +26,7 @@ const std::string kCheck = "opt/warm_check_s3_design.toml";
 /// parsed as a sweep.
 Study check_study(const std::string& from = {}, const std::string& to = {}) {
   studies::register_chute_objectives();
-  const std::string file = test::source("studies/" + kCheck);
-  std::string text = test::read_text(file);
-  if (!from.empty()) {
-    const auto at = text.find(from);
-    if (at == std::string::npos) throw std::logic_error("test: '" + from + "' not in " + kCheck);
-    text.replace(at, from.size(), to);
-  }
-  return parse_study(toml::parse(text), file, "sweep");
+  return test::shipped_study(kCheck, from, to, "sweep");
 }
 
 std::string key_of(const std::string& from = {}, const std::string& to = {}) {
