@@ -31,12 +31,6 @@ std::vector<double> minimised_objectives(const Study& s, const CandidateResult& 
   return f;
 }
 
-namespace {
-
-bool all_finite(const std::vector<double>& v) {
-  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
-}
-
 /// a dominates b (minimisation).
 bool dominates(const std::vector<double>& a, const std::vector<double>& b) {
   bool better = false;
@@ -46,6 +40,13 @@ bool dominates(const std::vector<double>& a, const std::vector<double>& b) {
   }
   return better;
 }
+
+namespace {
+
+bool all_finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
 
 /// Shared state of one pagmo run: the problem and the batch evaluator
 /// hold a pointer to it (pagmo copies both).
@@ -253,16 +254,20 @@ std::string run_population(const Study& s, PopulationHooks& hooks) {
   }
   pagmo::problem prob{udp};
   // The initial population: seeded random points, the start design first
-  // when every variable has a start; evaluated as one batch.
+  // when every variable has a start, then the optimizer.initial designs;
+  // evaluated as one batch.
   const std::size_t np = static_cast<std::size_t>(s.optimizer.population), n = s.variables.size();
   pagmo::detail::random_engine_type rng(static_cast<unsigned>(s.seed * 40503ULL + 7));
   pagmo::vector_double dvs;
   bool all_start = true;
   for (const auto& v : s.variables) all_start &= v.start.has_value();
+  const std::size_t first_initial = all_start ? 1 : 0;
   for (std::size_t i = 0; i < np; ++i) {
     pagmo::vector_double x = pagmo::random_decision_vector(prob, rng);
     if (i == 0 && all_start)
       for (std::size_t j = 0; j < n; ++j) x[j] = *s.variables[j].start;
+    if (i >= first_initial && i - first_initial < s.optimizer.initial.size())
+      for (std::size_t j = 0; j < n; ++j) x[j] = s.optimizer.initial[i - first_initial].x.at(s.variables[j].name);
     dvs.insert(dvs.end(), x.begin(), x.end());
   }
   try {

@@ -58,6 +58,8 @@ std::string run_population(const Study& s, PopulationHooks& hooks);
 /// A candidate's objective vector in minimised form (maximised objectives
 /// negated), NaN where an objective is missing.
 std::vector<double> minimised_objectives(const Study& s, const CandidateResult& c);
+/// a dominates b (both minimised): no worse in every objective, better in one.
+bool dominates(const std::vector<double>& a, const std::vector<double>& b);
 /// Indices (into r.candidates) of the non-dominated feasible candidates,
 /// in request order; one per distinct objective vector.
 std::vector<int> pareto_front(const Study& s, const RunResult& r);

@@ -35,17 +35,47 @@ std::vector<int> sorted_front(const Study& s, const RunResult& r) {
   return front;
 }
 
-/// The candidate at the study's start design (every variable has start), or nullptr.
-const CandidateResult* start_of(const Study& s, const RunResult& r) {
-  for (const auto& v : s.variables)
-    if (!v.start) return nullptr;
+/// The evaluated candidate at point x (within half a grid step), or nullptr.
+const CandidateResult* candidate_at(const Study& s, const RunResult& r, const std::map<std::string, double>& x) {
   for (const auto& c : r.candidates) {
     bool same = c.n_ok > 0;
-    for (const auto& v : s.variables)
-      same = same && std::abs(c.x.at(v.name) - *v.start) <= std::max(0.5 * v.grid(), 1e-9 * std::max(1.0, std::abs(*v.start)));
+    for (const auto& v : s.variables) {
+      const double want = x.at(v.name);
+      same = same && std::abs(c.x.at(v.name) - want) <= std::max(0.5 * v.grid(), 1e-9 * std::max(1.0, std::abs(want)));
+    }
     if (same) return &c;
   }
   return nullptr;
+}
+
+/// The candidate at the study's start design (every variable has start), or nullptr.
+const CandidateResult* start_of(const Study& s, const RunResult& r) {
+  std::map<std::string, double> x;
+  for (const auto& v : s.variables) {
+    if (!v.start) return nullptr;
+    x[v.name] = *v.start;
+  }
+  return candidate_at(s, r, x);
+}
+
+/// Each optimizer.initial design with its evaluated candidate (nullptr: not
+/// evaluated, e.g. a run stopped before its initial generation finished).
+std::vector<std::pair<const InitialPoint*, const CandidateResult*>> initial_designs(const Study& s, const RunResult& r) {
+  std::vector<std::pair<const InitialPoint*, const CandidateResult*>> out;
+  for (const auto& p : s.optimizer.initial) out.emplace_back(&p, candidate_at(s, r, p.x));
+  return out;
+}
+
+/// "on the front", or the front point (pareto.csv row, from 0) that dominates c.
+std::string front_status(const Study& s, const RunResult& r, const std::vector<int>& front, const CandidateResult& c) {
+  if (!c.feasible) return "infeasible";
+  const auto f = minimised_objectives(s, c);
+  for (std::size_t k = 0; k < front.size(); ++k) {
+    const auto& q = r.candidates[static_cast<std::size_t>(front[k])];
+    if (q.order == c.order) return "on the front";
+    if (dominates(minimised_objectives(s, q), f)) return fmt::format("dominated by front point {}", k);
+  }
+  return "on the front";
 }
 
 void plots(const Study& s, RunResult& r, const fs::path& dir, const std::vector<int>& front) {
@@ -69,15 +99,30 @@ void plots(const Study& s, RunResult& r, const fs::path& dir, const std::vector<
   d << "\n\n# start design\n";
   if (const CandidateResult* st = start_of(s, r)) d << value_of(*st, objs[1].name) << ' ' << y_of(*st) << '\n';
   else d << "NaN NaN\n";
+  d << "\n\n# initial designs (optimizer.initial): x y name\n";
+  std::size_t marked = 0;
+  for (const auto& [p, c] : initial_designs(s, r)) {
+    if (!c || !std::isfinite(value_of(*c, objs[1].name)) || !std::isfinite(y_of(*c))) continue;
+    std::string label = p->name;
+    std::replace(label.begin(), label.end(), '"', '\'');
+    d << value_of(*c, objs[1].name) << ' ' << y_of(*c) << " \"" << label << "\"\n";
+    ++marked;
+  }
+  if (marked == 0) d << "NaN NaN \"\"\n";
   write_file_atomic(dir / "pareto.dat", d.str());
+  const std::string initial_plot =
+      marked == 0 ? std::string()
+                  : ", \\\n     '' index 3 using 1:2 with points pt 5 ps 1.1 lc rgb '#1b7837' title 'initial designs', \\\n"
+                    "     '' index 3 using 1:2:3 with labels left offset 0.7,0.5 font ',9' tc rgb '#1b7837' notitle";
   const std::string gp = fmt::format(
       "set terminal pngcairo size 900,650 noenhanced\nset output 'pareto.png.tmp'\n"
       "set title '{}: non-dominated set ({} points)'\nset xlabel '{}{}'\nset ylabel '{}'\nset grid\nset key top right box opaque\n"
       "plot 'pareto.dat' index 1 using 1:2 with points pt 7 ps 0.4 lc rgb '#aaaaaa' title 'feasible points', \\\n"
       "     '' index 0 using 1:2 with linespoints pt 7 ps 0.9 lc rgb 'red' title 'non-dominated', \\\n"
-      "     '' index 2 using 1:2 with points pt 3 ps 3 lw 2 lc rgb 'blue' title 'start design'\n",
+      "     '' index 2 using 1:2 with points pt 3 ps 3 lw 2 lc rgb 'blue' title 'start design'{}\n",
       s.name, front.size(), objs[1].name, objs[1].maximise ? " (maximised)" : "",
-      reduction ? std::string("wear reduction vs smooth (%)") : objs[0].name + (objs[0].maximise ? " (maximised)" : ""));
+      reduction ? std::string("wear reduction vs smooth (%)") : objs[0].name + (objs[0].maximise ? " (maximised)" : ""),
+      initial_plot);
   write_file_atomic(dir / "pareto.gp", gp);
   std::ostringstream h;
   h << "# generation hypervolume points_evaluated\n";
@@ -133,6 +178,21 @@ void add_population_summary(const Study& s, const RunResult& r, nlohmann::json& 
     front.push_back({{"order", c.order}, {"x", c.x}, {"objectives", c.objectives}});
   }
   j["pareto_front"] = front;
+  if (s.optimizer.initial.empty()) return;
+  const auto fr = sorted_front(s, r);
+  nlohmann::json init = nlohmann::json::array();
+  for (const auto& [p, c] : initial_designs(s, r)) {
+    nlohmann::json e{{"name", p->name}, {"x", p->x}};
+    if (c) {
+      e["objectives"] = c->objectives;
+      e["status"] = front_status(s, r, fr, *c);
+    } else {
+      e["objectives"] = nullptr;
+      e["status"] = "not evaluated";
+    }
+    init.push_back(e);
+  }
+  j["initial_designs"] = init;
 }
 
 std::string write_population_outputs(const Study& s, RunResult& r, Evaluator& ev, const fs::path& dir, bool with_plots) {
@@ -190,6 +250,20 @@ std::string write_population_outputs(const Study& s, RunResult& r, Evaluator& ev
     md << "\n";
   }
   md << "\n";
+  if (!s.optimizer.initial.empty()) {
+    md << "Initial designs (optimizer.initial, marked in pareto.png):\n\n| design |";
+    for (const auto& o : s.optimizer.objectives) md << ' ' << o.text() << " |";
+    md << " against the front |\n|---|";
+    for (std::size_t i = 0; i < s.optimizer.objectives.size(); ++i) md << "---|";
+    md << "---|\n";
+    for (const auto& [p, c] : initial_designs(s, r)) {
+      md << "| " << p->name << " |";
+      for (const auto& o : s.optimizer.objectives)
+        md << (c ? fmt::format(" {:.6g} |", value_of(*c, o.name)) : std::string(" – |"));
+      md << ' ' << (c ? front_status(s, r, front, *c) : std::string("not evaluated")) << " |\n";
+    }
+    md << "\n";
+  }
   return md.str();
 }
 

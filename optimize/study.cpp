@@ -204,6 +204,51 @@ bool is_multi_objective_algorithm(const std::string& name) { return name == "pag
 
 namespace {
 
+/// [[optimizer.initial]]: named designs of the initial generation (pagmo
+/// only), each variable given or at its start, inside the bounds; with the
+/// start design they must fit in the population.
+void read_initial_points(Study& s, TomlReader& ok) {
+  auto& o = s.optimizer;
+  o.initial.clear();
+  std::vector<TomlReader> tabs = ok.tables("initial");
+  if (tabs.empty()) return;
+  require(is_pagmo_algorithm(o.algorithm), "optimizer.initial", fmt::format("{} design(s)", tabs.size()),
+          fmt::format("only population algorithms (pagmo:*) take initial designs, not {}", o.algorithm));
+  bool all_start = true;
+  for (const auto& v : s.variables) all_start &= v.start.has_value();
+  const std::size_t room = static_cast<std::size_t>(o.population) - (all_start ? 1 : 0);
+  require(tabs.size() <= room, "optimizer.initial", fmt::format("{} design(s)", tabs.size()),
+          fmt::format("at most {} fit in the initial generation (population {}{})", room, o.population,
+                      all_start ? ", the start design first" : ""));
+  for (auto& t : tabs) {
+    InitialPoint p;
+    p.name = t.required_string("name");
+    t.require(!p.name.empty(), "name", "\"\"", "must name the design");
+    for (const auto& q : o.initial) t.require(q.name != p.name, "name", p.name, "names two initial designs");
+    if (const toml::table* tt = t.table())
+      for (auto&& [k, node] : *tt) {
+        const std::string key(k.str());
+        t.require(key == "name" || s.variable(key), key, toml_text(&node),
+                  fmt::format("not a study variable (variables: {})", fmt::join(s.variable_names(), ", ")));
+      }
+    for (const auto& v : s.variables) {
+      if (auto x = t.number(v.name)) {
+        t.require(*x >= v.lower && *x <= v.upper, v.name, *x,
+                  fmt::format("outside the bounds [{}, {}] of variables.{}", v.lower, v.upper, v.name));
+        p.x[v.name] = *x;
+      } else {
+        t.require(v.start.has_value(), v.name, "(missing)",
+                  fmt::format("give a value: variables.{} has no start to take", v.name));
+        p.x[v.name] = *v.start;
+      }
+    }
+    for (const auto& r : s.rules)
+      t.require(r.value(p.x) <= 1e-9, "name", p.name, fmt::format("breaks the design rule \"{}\"", r.text));
+    t.finish();
+    o.initial.push_back(std::move(p));
+  }
+}
+
 /// optimizer.population / generations / objectives / hv_reference: the
 /// pagmo rules, and the objectives checked against what the model reports.
 void resolve_population_settings(Study& s, TomlReader& ok, const Evaluator& ev) {
@@ -267,6 +312,7 @@ void resolve_population_settings(Study& s, TomlReader& ok, const Evaluator& ev) 
   if (!o.hv_reference.empty())
     require(o.hv_reference.size() == m, "optimizer.hv_reference", fmt::format("{}", o.hv_reference),
             fmt::format("needs one entry per objective ({})", m));
+  read_initial_points(s, ok);
 }
 
 }  // namespace
@@ -501,7 +547,7 @@ Study parse_study(const toml::table& t, const std::filesystem::path& file, const
     if (command == "optimize") {
       resolve_population_settings(s, ok, *ev);
     } else {
-      for (const char* k : {"generations", "objectives", "hv_reference"}) (void)ok.get(k);  // a file may serve both commands
+      for (const char* k : {"generations", "objectives", "hv_reference", "initial"}) (void)ok.get(k);  // a file may serve both commands
     }
     ok.finish();
     if (command == "optimize") (void)start_point(s);
@@ -694,6 +740,15 @@ toml::table resolved_toml(const Study& s) {
     auto* ot = t["optimizer"].as_table();
     ot->insert("objectives", objs);
     if (!ref.empty()) ot->insert("hv_reference", ref);
+    if (!o.initial.empty()) {
+      toml::array init;
+      for (const auto& p : o.initial) {
+        toml::table it{{"name", p.name}};
+        for (const auto& [n, v] : p.x) it.insert(n, v);
+        init.push_back(it);
+      }
+      ot->insert("initial", init);
+    }
   }
   if (s.command == "sweep") {
     toml::table base, levels;

@@ -90,6 +90,14 @@ struct ObjectiveSpec {
   std::string text() const { return (maximise ? "max:" : "min:") + name; }
 };
 
+/// A named design placed in a population algorithm's initial generation
+/// (optimizer.initial): a reference design, e.g. one of the thesis's groups,
+/// evaluated with the rest and marked in pareto.png and the report.
+struct InitialPoint {
+  std::string name;
+  std::map<std::string, double> x;  ///< every study variable (unnamed ones at their start)
+};
+
 struct OptimizerSettings {
   std::string algorithm = "LN_COBYLA";
   std::string local_algorithm = "LN_COBYLA";  ///< MLSL's local search and the polish
@@ -105,6 +113,7 @@ struct OptimizerSettings {
   int generations = 0;  ///< pagmo: generations after the initial population (0: from max_evals)
   std::vector<ObjectiveSpec> objectives;  ///< resolved: never empty for optimize
   std::vector<double> hv_reference;       ///< hypervolume reference point (empty: from the first generation)
+  std::vector<InitialPoint> initial;      ///< pagmo: designs of the initial generation after the start design
 };
 
 struct SweepSettings {
