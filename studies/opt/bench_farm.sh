@@ -5,6 +5,10 @@
 # the evaluations slow each other down, e.g. sharing memory bandwidth), the
 # coordinator's time and the wall time of the largest batch (summary.json
 # `batches`: a generation, without the baselines before it).
+# With CEILING=1 each repetition also runs two 1-rank copies of the study at
+# once, pinned to CPUs 0 and 1 (taskset): T1/Ta + T1/Tb, from their walls
+# and the 1-rank run's, is the most any 2-rank run can gain on this machine
+# at that time (2.0 on two free cores; less when a virtual CPU is shared).
 # Usage: bench_farm.sh [path/to/bionicwear] [study.toml] [REPS]
 #   default study: bench_sleep_sweep.toml (8 candidates x 0.5 s sleep)
 #   the DEM:       bench_farm_dem.toml (one NSGA-II generation of 8 chute cases)
@@ -47,4 +51,16 @@ print(f"ranks {n}: run wall {s['wall_s']:.2f} s (process {t1 - t0:.2f} s), {len(
       f"coordinator {s['coordinator_s'] * 1000:.1f} ms{gen}", flush=True)
 PY
   done
+  if [ "${CEILING:-0}" = 1 ]; then
+    t0=$(date +%s.%N)
+    taskset -c 0 "$BW" "$CMD" "$STUDY" -o "$TMP/r${rep}_c0" --no-plots -q &
+    taskset -c 1 "$BW" "$CMD" "$STUDY" -o "$TMP/r${rep}_c1" --no-plots -q
+    wait
+    python3 - "$TMP/r${rep}_n1" "$TMP/r${rep}_c0" "$TMP/r${rep}_c1" <<'PY'
+import json, sys
+one, a, b = (json.load(open(f"{d}/summary.json"))["wall_s"] for d in sys.argv[1:4])
+print(f"ceiling: two 1-rank runs at once on CPUs 0 and 1: {a:.2f} s and {b:.2f} s against {one:.2f} s alone, "
+      f"at most {one / a + one / b:.2f}x from a second rank now", flush=True)
+PY
+  fi
 done
