@@ -91,4 +91,18 @@ inline std::vector<nlohmann::json> read_history(const std::string& dir) {
   return v;
 }
 
+/// A study the CLI must refuse before it writes anything: `text` written
+/// to DIR/study.toml, `bionicwear optimize` on it exits 2, its stderr names
+/// `expect1` and `expect2` (key = value, rule), and DIR/out does not exist.
+inline void expect_refused(const std::string& dir, const std::string& text, const std::string& expect1,
+                           const std::string& expect2) {
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/study.toml") << text;
+  EXPECT_EQ(sh(cli() + " optimize " + dir + "/study.toml -o " + dir + "/out -q 2> " + dir + "/err.txt"), 2) << text;
+  const std::string err = read_text(dir + "/err.txt");
+  EXPECT_NE(err.find(expect1), std::string::npos) << err;
+  EXPECT_NE(err.find(expect2), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << "nothing written";
+}
+
 }  // namespace bionicwear::opt::test

@@ -130,15 +130,6 @@ TEST(InitialDesigns, BadInputIsExit2NamingKeyValueRuleAndWritesNothing) {
   for (int i = 0; i < 6; ++i) many += fmt::format("[[optimizer.initial]]\nname = \"extra {}\"\n", i);
   cases.push_back({many, "optimizer.initial = 8 design(s)", "at most 7 fit"});
   int k = 0;
-  for (const auto& c : cases) {
-    const std::string dir = fmt::format("{}/case{}", base, k++);
-    fs::create_directories(dir);
-    std::ofstream(dir + "/study.toml") << c.text;
-    EXPECT_EQ(sh(cli() + " optimize " + dir + "/study.toml -o " + dir + "/out -q 2> " + dir + "/err.txt"), 2) << c.text;
-    const std::string err = read_text(dir + "/err.txt");
-    EXPECT_NE(err.find(c.expect1), std::string::npos) << err;
-    EXPECT_NE(err.find(c.expect2), std::string::npos) << err;
-    EXPECT_FALSE(fs::exists(dir + "/out")) << "nothing written";
-  }
+  for (const auto& c : cases) expect_refused(fmt::format("{}/case{}", base, k++), c.text, c.expect1, c.expect2);
   fs::remove_all(base);
 }
