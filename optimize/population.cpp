@@ -47,7 +47,6 @@ bool all_finite(const std::vector<double>& v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 
-
 /// Shared state of one pagmo run: the problem and the batch evaluator
 /// hold a pointer to it (pagmo copies both).
 class Context {
@@ -259,8 +258,7 @@ std::string run_population(const Study& s, PopulationHooks& hooks) {
   const std::size_t np = static_cast<std::size_t>(s.optimizer.population), n = s.variables.size();
   pagmo::detail::random_engine_type rng(static_cast<unsigned>(s.seed * 40503ULL + 7));
   pagmo::vector_double dvs;
-  bool all_start = true;
-  for (const auto& v : s.variables) all_start &= v.start.has_value();
+  const bool all_start = has_start_design(s);
   const std::size_t first_initial = all_start ? 1 : 0;
   for (std::size_t i = 0; i < np; ++i) {
     pagmo::vector_double x = pagmo::random_decision_vector(prob, rng);

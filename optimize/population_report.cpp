@@ -50,11 +50,9 @@ const CandidateResult* candidate_at(const Study& s, const RunResult& r, const st
 
 /// The candidate at the study's start design (every variable has start), or nullptr.
 const CandidateResult* start_of(const Study& s, const RunResult& r) {
+  if (!has_start_design(s)) return nullptr;
   std::map<std::string, double> x;
-  for (const auto& v : s.variables) {
-    if (!v.start) return nullptr;
-    x[v.name] = *v.start;
-  }
+  for (const auto& v : s.variables) x[v.name] = *v.start;
   return candidate_at(s, r, x);
 }
 
@@ -172,14 +170,14 @@ void add_population_summary(const Study& s, const RunResult& r, nlohmann::json& 
   j["hv_reference"] = p.hv_reference;
   j["hv_reference_source"] = s.optimizer.hv_reference.empty() ? "initial generation: max + 0.1 (max - min)"
                                                                : "optimizer.hv_reference";
+  const auto fr = sorted_front(s, r);
   nlohmann::json front = nlohmann::json::array();
-  for (int i : sorted_front(s, r)) {
+  for (int i : fr) {
     const auto& c = r.candidates[static_cast<std::size_t>(i)];
     front.push_back({{"order", c.order}, {"x", c.x}, {"objectives", c.objectives}});
   }
   j["pareto_front"] = front;
   if (s.optimizer.initial.empty()) return;
-  const auto fr = sorted_front(s, r);
   nlohmann::json init = nlohmann::json::array();
   for (const auto& [p, c] : initial_designs(s, r)) {
     nlohmann::json e{{"name", p->name}, {"x", p->x}};

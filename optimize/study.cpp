@@ -24,6 +24,9 @@ double LinearRule::value(const std::map<std::string, double>& x) const {
 
 namespace {
 
+/// A design rule holds at a point up to this (rounding of the coefficients).
+constexpr double kFeasTol = 1e-9;
+
 struct Lin {
   std::map<std::string, double> coef;
   double constant = 0;
@@ -214,8 +217,7 @@ void read_initial_points(Study& s, TomlReader& ok) {
   if (tabs.empty()) return;
   require(is_pagmo_algorithm(o.algorithm), "optimizer.initial", fmt::format("{} design(s)", tabs.size()),
           fmt::format("only population algorithms (pagmo:*) take initial designs, not {}", o.algorithm));
-  bool all_start = true;
-  for (const auto& v : s.variables) all_start &= v.start.has_value();
+  const bool all_start = has_start_design(s);
   const std::size_t room = static_cast<std::size_t>(o.population) - (all_start ? 1 : 0);
   require(tabs.size() <= room, "optimizer.initial", fmt::format("{} design(s)", tabs.size()),
           fmt::format("at most {} fit in the initial generation (population {}{})", room, o.population,
@@ -243,7 +245,7 @@ void read_initial_points(Study& s, TomlReader& ok) {
       }
     }
     for (const auto& r : s.rules)
-      t.require(r.value(p.x) <= 1e-9, "name", p.name, fmt::format("breaks the design rule \"{}\"", r.text));
+      t.require(r.value(p.x) <= kFeasTol, "name", p.name, fmt::format("breaks the design rule \"{}\"", r.text));
     t.finish();
     o.initial.push_back(std::move(p));
   }
@@ -605,7 +607,6 @@ double bound_violation(const Study& s, const std::map<std::string, double>& x) {
 }
 
 namespace {
-constexpr double kFeasTol = 1e-9;
 
 std::map<std::string, double> to_map(const Study& s, const double* x) {
   std::map<std::string, double> m;
@@ -671,9 +672,12 @@ std::map<std::string, double> find_feasible_point(const Study& s) {
                               fmt::join(box, ", "), rule_violation(s, m)));
 }
 
+bool has_start_design(const Study& s) {
+  return std::all_of(s.variables.begin(), s.variables.end(), [](const Variable& v) { return v.start.has_value(); });
+}
+
 std::map<std::string, double> start_point(const Study& s) {
-  bool all = true;
-  for (const auto& v : s.variables) all &= v.start.has_value();
+  const bool all = has_start_design(s);
   const auto feasible = find_feasible_point(s);  // also: the box admits a design at all
   if (all) {
     std::map<std::string, double> m;

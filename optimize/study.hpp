@@ -169,6 +169,8 @@ double bound_violation(const Study& s, const std::map<std::string, double>& x);
 /// (corners, centre, samples, then an NLopt feasibility solve); returns a
 /// feasible snapped point.  InputError if none is found.
 std::map<std::string, double> find_feasible_point(const Study& s);
+/// True when every variable has a `start`: the study names a start design.
+bool has_start_design(const Study& s);
 /// The start point: variables.*.start if all given (InputError when it
 /// violates bounds or rules), else the box centre if feasible, else the
 /// point from find_feasible_point().  Snapped.
