@@ -24,9 +24,6 @@ class Progress;
 
 namespace bionicwear::opt {
 
-/// Constraint values at or below this hold.
-constexpr double kFeasTol = 1e-9;
-
 class CandidateBook final : public PopulationHooks {
  public:
   CandidateBook(const Study& s, const OptimizeOptions& opt, Evaluator& ev, History& hist, Farm& farm, RunResult& res);

@@ -24,9 +24,6 @@ double LinearRule::value(const std::map<std::string, double>& x) const {
 
 namespace {
 
-/// A design rule holds at a point up to this (rounding of the coefficients).
-constexpr double kFeasTol = 1e-9;
-
 struct Lin {
   std::map<std::string, double> coef;
   double constant = 0;

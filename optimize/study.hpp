@@ -160,6 +160,9 @@ std::unique_ptr<Evaluator> make_study_evaluator(const Study& s);
 
 /// Snaps a point to the manufacturing grid and the bounds.
 std::map<std::string, double> snap_point(const Study& s, const std::map<std::string, double>& x);
+/// A design rule or constraint holds at a point when its violation is at
+/// most this (rounding of the rules' coefficients).
+constexpr double kFeasTol = 1e-9;
 /// Largest design-rule violation (0 when all rules hold).
 double rule_violation(const Study& s, const std::map<std::string, double>& x);
 /// Largest bound violation (0 inside the box).

@@ -71,7 +71,6 @@ void PairList::build(const Particles& P, const SimParams& prm, double rmax) {
       }
     }
   }
-  build_reverse_index(n);
   x0 = P.x;
   shift_u = Vec3{};
   listed_n = n;
@@ -208,18 +207,6 @@ uint32_t PairList::scan_cells(const Vec3& xi, double ri, double rmax, size_t jfr
   return static_cast<uint32_t>(out.size() - first);
 }
 
-// Reverse list: for each j, the pair indices k with nb_j[k] == j, ascending i.
-void PairList::build_reverse_index(size_t n) {
-  const size_t np = nb_j.size();
-  rev_start.assign(n + 1, 0);
-  for (size_t k = 0; k < np; ++k) ++rev_start[nb_j[k] + 1];
-  for (size_t i = 0; i < n; ++i) rev_start[i + 1] += rev_start[i];
-  rev_k.resize(np);
-  std::vector<uint32_t> fill(rev_start.begin(), rev_start.end() - 1);
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t k = nb_start[i]; k < nb_start[i + 1]; ++k) rev_k[fill[nb_j[k]]++] = k;
-}
-
 // A particle added since the last list build has its reference position x0
 // at its insertion position less the common shift.  The pair bound (a pair
 // not listed was at least skin apart in the reference positions; distances
@@ -276,7 +263,6 @@ void PairList::insert_new(const Particles& P, const SimParams& prm, size_t n0) {
   nb_j = std::move(nj);
   nb_xi = std::move(nxi);
   nb_touch = std::move(ntouch);
-  build_reverse_index(n);
   listed_n = n;
 }
 
@@ -395,7 +381,6 @@ bool PairList::relist_movers(const Particles& P, const SimParams& prm, const Vec
   nb_j = std::move(nj);
   nb_xi = std::move(nxi);
   nb_touch = std::move(ntouch);
-  build_reverse_index(n);
   return true;
 }
 
@@ -473,7 +458,7 @@ std::vector<std::pair<uint32_t, uint32_t>> PairList::pairs() const {
 
 size_t PairList::memory_bytes() const {
   auto b = [](const auto& q) { return q.capacity() * sizeof(q[0]); };
-  return b(x0) + b(nb_start) + b(nb_j) + b(rev_start) + b(rev_k) + b(nb_xi) + b(nb_touch) + b(cell_start) +
+  return b(x0) + b(nb_start) + b(nb_j) + b(nb_xi) + b(nb_touch) + b(cell_start) +
          b(cell_items) + b(cell_of) + b(packed);
 }
 

@@ -1,8 +1,7 @@
 #pragma once
 // PairList: the particle-particle neighbour list (half Verlet list, i < j,
 // CSR) with the tangential history and the touch flags stored beside its
-// entries, the reverse index that the force gather walks, and the cell grid
-// that builds it.  The list holds every pair within r_i + r_j + skin in the
+// entries, and the cell grid that builds it.  The list holds every pair within r_i + r_j + skin in the
 // reference positions x0; it stays valid while 2 max_i |x_i - x0_i - u| <
 // skin for the common shift u (docs/dem.md "Neighbour list").  Besides a
 // full build it lists new particles without a rebuild (insert_new) and
@@ -25,8 +24,6 @@ struct PairList {
   std::vector<uint32_t> nb_start, nb_j;
   std::vector<Vec3> nb_xi;        ///< tangential history of each entry (for the lower index) [m]
   std::vector<uint8_t> nb_touch;  ///< entry touching at the last step
-  /// Reverse index: for each j, the entries k with nb_j[k] == j, ascending i.
-  std::vector<uint32_t> rev_start, rev_k;
   std::vector<Vec3> x0;  ///< reference positions of the list (one per particle)
   /// Estimate of the common displacement of the particles since the list
   /// build (centre of the last step's displacement box).  The list stays
@@ -79,8 +76,6 @@ struct PairList {
   /// Re-sort: particle k becomes old particle new2old[k]; the history is
   /// carried (negated for a pair whose order flips).
   void permute(const std::vector<uint32_t>& new2old, const std::vector<uint32_t>& old2new);
-  /// Reverse index from nb_start / nb_j over n particles.
-  void build_reverse_index(size_t n);
   /// Every listed pair (i, j), i < j.
   std::vector<std::pair<uint32_t, uint32_t>> pairs() const;
   size_t memory_bytes() const;

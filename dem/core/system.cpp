@@ -96,7 +96,6 @@ void System::remove_particles(const std::vector<char>& remove) {
     return;
   }
   const size_t m = new2old.size();
-  pairs_.build_reverse_index(m);
   wall_contacts_.compact_candidates(new2old);
   pairs_.listed_n = m;
 }
