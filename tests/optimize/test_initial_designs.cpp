@@ -121,6 +121,8 @@ TEST(InitialDesigns, BadInputIsExit2NamingKeyValueRuleAndWritesNothing) {
       {replace(s, "name = \"above the front\"", "name = \"on the front\""), "optimizer.initial[1].name = on the front",
        "names two initial designs"},
       {replace(s, "start = 1.0\n", ""), "optimizer.initial[1].x2", "no start to take"},
+      {replace(replace(s, "start = 1.5\n", "start = 1.5\nstep = 0.25\n"), "x1 = 0.5\nx2 = 0.0", "x1 = 0.6\nx2 = 0.0"),
+       "optimizer.initial[0].x1 = 0.6", "not on the manufacturing grid of variables.x1 (multiples of 0.25)"},
       {replace(replace(s, "algorithm = \"pagmo:nsga2\"", "algorithm = \"LN_COBYLA\""), "max_evals = 40",
                "max_evals = 40\nobjectives = [\"f1\"]"),
        "optimizer.initial = 2 design(s)", "only population algorithms"},
