@@ -36,18 +36,15 @@ FidelitySettings default_fidelity(ChuteScenario s, Fidelity f, double period_m) 
   // Slices hold whole texture periods: >= 30 mm (S3) / >= 28 mm (S4).
   const double min_slice = s3 ? 0.030 : 0.028;
   const double slice = std::ceil(min_slice / period_m - 1e-9) * period_m;
+  // The thesis's windows (S3 1.6-2.4 s, S4 0.9-1.5 s) at its stiffness.
+  const double thesis_begin = s3 ? 1.6 : 0.9, thesis_end = s3 ? 2.4 : 1.5;
   switch (f) {
     case Fidelity::full:
-      fs.slice_width_m = 0;
-      fs.sim_time_s = s3 ? 4.0 : 1.5;
-      fs.window_begin_s = s3 ? 1.6 : 0.9;
-      fs.window_end_s = s3 ? 2.4 : 1.5;
-      break;
     case Fidelity::slice:
-      fs.slice_width_m = slice;
-      fs.sim_time_s = s3 ? 2.4 : 1.5;
-      fs.window_begin_s = s3 ? 1.6 : 0.9;
-      fs.window_end_s = s3 ? 2.4 : 1.5;
+      fs.slice_width_m = f == Fidelity::full ? 0 : slice;
+      fs.sim_time_s = f == Fidelity::full && s3 ? 4.0 : thesis_end;
+      fs.window_begin_s = thesis_begin;
+      fs.window_end_s = thesis_end;
       break;
     case Fidelity::fast:
       fs.slice_width_m = slice;

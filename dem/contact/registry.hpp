@@ -74,6 +74,14 @@ struct ContactModel {
   void validate() const;
   /// "normal=hertz damping=... tangential=... rolling=... wear=..." (and " clamp_attraction").
   std::string describe() const;
+  /// Whether the force parts are the default law (Hertz, restitution
+  /// damping, Mindlin, constant directional rolling, no clamp): the one the
+  /// pair loop evaluates two pairs at a time (dem/core/pair_law_x2.hpp).
+  bool is_default_law() const {
+    return normal == NormalPart::Hertz && damping == DampingPart::HertzRestitution &&
+           tangential == TangentialPart::MindlinNoSlip && rolling == RollingPart::ConstantDirectional &&
+           !clamp_attraction;
+  }
   /// Whether the wear part books the Archard volume / the impact energies.
   bool books_archard() const { return wear != WearPart::ImpactEnergy; }
   bool books_impact_energy() const { return wear != WearPart::Archard; }

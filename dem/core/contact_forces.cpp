@@ -195,9 +195,7 @@ void ContactForces::pair_forces(const ForceContext& c, const std::vector<Touch>&
   const double dt = c.prm.dt;
   const ContactModel& model = c.prm.model;
   const double ovl = c.prm.max_overlap_fraction;
-  const bool default_law = model.normal == NormalPart::Hertz && model.damping == DampingPart::HertzRestitution &&
-                           model.tangential == TangentialPart::MindlinNoSlip &&
-                           model.rolling == RollingPart::ConstantDirectional && !model.clamp_attraction;
+  const bool default_law = model.is_default_law();
   for (size_t s = default_law ? pair_forces_x2(c, my_touch, out, out_j) : 0; s < my_touch.size(); ++s) {
     const uint32_t i = my_touch[s].i, k = my_touch[s].k;
     const uint32_t j = L.nb_j[k];
