@@ -32,6 +32,11 @@ set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 DECK=$ROOT/bench/liggghts
+# OpenMP threads that wait in a barrier sleep instead of spinning: on this
+# virtual machine spinning threads ran the drum at 1.16-1.46x one thread,
+# sleeping ones at 1.51-1.61x (docs/benchmarks.md, "Threads").  An
+# OMP_WAIT_POLICY set in the environment is kept.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 BIN=${BIN:-$ROOT/build/bionicwear}
 [[ $BIN == /* ]] || BIN=$PWD/$BIN
 STEPS=${STEPS:-5000}
@@ -161,7 +166,7 @@ json=$(jq -s \
   --argjson thermo "$THERMO" \
   --arg machine "$MACHINE" --arg date "$(date -u +%Y-%m-%dT%H:%M:%SZ)" \
   --arg bwv "$BW_VERSION" --arg ligv "$LIG_VERSION" --arg work "$WORK" --arg bin "$BIN_SRC" \
-  --arg load1 "$(cut -d' ' -f1-3 /proc/loadavg)" '
+  --arg load1 "$(cut -d' ' -f1-3 /proc/loadavg)" --arg owp "$OMP_WAIT_POLICY" '
   def median: sort | if length % 2 == 1 then .[length / 2 | floor] else (.[length / 2 - 1] + .[length / 2]) / 2 end;
   . as $R |
   ($R | map(.b1.particle_steps_per_s)) as $bw1 | ($R | map(.b2.particle_steps_per_s)) as $bw2 |
@@ -191,7 +196,7 @@ json=$(jq -s \
     contacts_definition: ("particle-particle contacts (overlapping pairs) x 2 / N, walls excluded, averaged over the timed block: LIGGGHTS compute contact/atom reduced ave every \($thermo) steps (1- and 2-rank runs averaged); bionicwear bench contacts_per_particle every 100 steps; medians over the rounds"),
     wall_contacts_per_particle_bionicwear: ($R | map(.b1.wall_contacts_per_particle) | median),
     particles: $np, steps: $steps, settle_steps: $nsettle, warm_steps: $nwarm,
-    machine: $machine, load_at_end: $load1, date: $date,
+    machine: $machine, load_at_end: $load1, date: $date, omp_wait_policy: $owp,
     bionicwear_version: $bwv, bionicwear_model: $R[0].b1.metadata.model, bionicwear_binary: $bin,
     liggghts_version: $ligv, logs: $work
   }' "$WORK/rounds.jsonl") || die "jq could not assemble the result"

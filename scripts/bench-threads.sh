@@ -19,6 +19,10 @@
 # thread counts.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# Waiting threads sleep instead of spinning (kept if the environment sets
+# it): spinning ran the drum at 1.16-1.46x one thread here, sleeping at
+# 1.51-1.61x (docs/benchmarks.md, "Threads").
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 BIN=${BIN:-$ROOT/build/bionicwear}
 [[ $BIN == /* ]] || BIN=$PWD/$BIN
 STUDY=${STUDY:-$ROOT/studies/bench/s3_full_width.toml}
@@ -57,7 +61,7 @@ done
 python3 - "$WORK" "$REPS" <<'PY'
 import glob, json, os, statistics, sys
 work, reps = sys.argv[1], int(sys.argv[2])
-out = {"work": work, "reps": reps, "rounds": []}
+out = {"work": work, "reps": reps, "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY"), "rounds": []}
 ok = True
 def med(v):
     return statistics.median(v) if v else None
