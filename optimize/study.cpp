@@ -234,10 +234,6 @@ void read_initial_points(Study& s, TomlReader& ok) {
       if (auto x = t.number(v.name)) {
         t.require(*x >= v.lower && *x <= v.upper, v.name, *x,
                   fmt::format("outside the bounds [{}, {}] of variables.{}", v.lower, v.upper, v.name));
-        // evaluated as given: off the grid it would be snapped to another design
-        const double g = v.grid();
-        t.require(g <= 0 || std::abs(*x - std::round(*x / g) * g) <= 1e-9 * std::max(1.0, std::abs(*x)), v.name, *x,
-                  fmt::format("not on the manufacturing grid of variables.{} (multiples of {})", v.name, g));
         p.x[v.name] = *x;
       } else {
         t.require(v.start.has_value(), v.name, "(missing)",
@@ -245,6 +241,12 @@ void read_initial_points(Study& s, TomlReader& ok) {
         p.x[v.name] = *v.start;
       }
     }
+    // Evaluated as given: a value that the grid would snap is another design.
+    const auto snapped = snap_point(s, p.x);
+    for (const auto& v : s.variables)
+      if (auto x = t.number(v.name))
+        t.require(std::abs(snapped.at(v.name) - *x) <= 1e-9 * std::max(1.0, std::abs(*x)), v.name, *x,
+                  fmt::format("not on the manufacturing grid of variables.{} (multiples of {})", v.name, v.grid()));
     for (const auto& r : s.rules)
       t.require(r.value(p.x) <= kFeasTol, "name", p.name, fmt::format("breaks the design rule \"{}\"", r.text));
     t.finish();

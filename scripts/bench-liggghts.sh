@@ -33,7 +33,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 DECK=$ROOT/bench/liggghts
 # OpenMP threads that wait in a barrier sleep instead of spinning: on this
-# virtual machine spinning threads ran the drum at 1.16-1.46x one thread,
+# virtual machine spinning threads ran the drum at 1.11-1.46x one thread,
 # sleeping ones at 1.51-1.61x (docs/benchmarks.md, "Threads").  An
 # OMP_WAIT_POLICY set in the environment is kept.
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}

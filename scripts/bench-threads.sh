@@ -20,7 +20,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # Waiting threads sleep instead of spinning (kept if the environment sets
-# it): spinning ran the drum at 1.16-1.46x one thread here, sleeping at
+# it): spinning ran the drum at 1.11-1.46x one thread here, sleeping at
 # 1.51-1.61x (docs/benchmarks.md, "Threads").
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 BIN=${BIN:-$ROOT/build/bionicwear}

@@ -40,9 +40,14 @@ FidelitySettings default_fidelity(ChuteScenario s, Fidelity f, double period_m) 
   const double thesis_begin = s3 ? 1.6 : 0.9, thesis_end = s3 ? 2.4 : 1.5;
   switch (f) {
     case Fidelity::full:
+      fs.slice_width_m = 0;
+      fs.sim_time_s = s3 ? 4.0 : thesis_end;
+      fs.window_begin_s = thesis_begin;
+      fs.window_end_s = thesis_end;
+      break;
     case Fidelity::slice:
-      fs.slice_width_m = f == Fidelity::full ? 0 : slice;
-      fs.sim_time_s = f == Fidelity::full && s3 ? 4.0 : thesis_end;
+      fs.slice_width_m = slice;
+      fs.sim_time_s = thesis_end;
       fs.window_begin_s = thesis_begin;
       fs.window_end_s = thesis_end;
       break;

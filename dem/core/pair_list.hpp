@@ -1,12 +1,13 @@
 #pragma once
 // PairList: the particle-particle neighbour list (half Verlet list, i < j,
 // CSR) with the tangential history and the touch flags stored beside its
-// entries, and the cell grid that builds it.  The list holds every pair within r_i + r_j + skin in the
-// reference positions x0; it stays valid while 2 max_i |x_i - x0_i - u| <
-// skin for the common shift u (docs/dem.md "Neighbour list").  Besides a
-// full build it lists new particles without a rebuild (insert_new) and
-// relists only the particles that moved most (relist_movers); every list
-// stays sorted, so the force sums are those of a full build.
+// entries, and the cell grid that builds it.  The list holds every pair
+// within r_i + r_j + skin in the reference positions x0; it stays valid
+// while 2 max_i |x_i - x0_i - u| < skin for the common shift u (docs/dem.md
+// "Neighbour list").  Besides a full build it lists new particles without a
+// rebuild (insert_new) and relists only the particles that moved most
+// (relist_movers); every list stays sorted, so the force sums are those of
+// a full build.
 #include <cstddef>
 #include <cstdint>
 #include <utility>
